@@ -1,0 +1,113 @@
+//! `heterosph simulate SCENE.toml [--out DIR] [--threads N]`: one run of one scene.
+
+use super::Outcome;
+use crate::scene::Scene;
+use crate::solver::{RunSummary, Simulation, StopReason};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Output directory (default results/<scene name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads for the loops inside the run (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// The record of one run: what was run, with what, and how it ended.
+#[derive(Serialize)]
+struct ResultFile<'a> {
+    tool: &'static str,
+    version: &'static str,
+    scene_name: &'a str,
+    scene_path: String,
+    scene: &'a crate::scene::file::SceneFile,
+    #[serde(flatten)]
+    summary: &'a RunSummary,
+}
+
+pub fn run(args: Args) -> Result<Outcome> {
+    if args.threads == Some(0) {
+        anyhow::bail!("--threads 0: must be at least 1");
+    }
+    let scene = Scene::load(&args.scene)?;
+    let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create output directory {}", out.display()))?;
+    let setup = scene.setup();
+    let particles = setup.body.position.len();
+    eprintln!("{}: {particles} particles, end time {:e} s", scene.name, scene.numerics.end_time);
+    let summary = crate::run::with_threads(args.threads, || -> Result<RunSummary> {
+        let sim = Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
+        Ok(sim.run())
+    })??;
+    let result = ResultFile {
+        tool: "heterosph",
+        version: env!("CARGO_PKG_VERSION"),
+        scene_name: &scene.name,
+        scene_path: args.scene.display().to_string(),
+        scene: &scene.file,
+        summary: &summary,
+    };
+    write_atomically(&out.join("history.csv"), history_csv(&summary).as_bytes())?;
+    let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
+    write_atomically(&out.join("result.json"), json.as_bytes())?;
+    eprintln!(
+        "{}: {} steps to t = {:.3e} s in {:.2} s ({:.3e} particle-steps/s on {} threads); max energy error {:.3} %; stop: {:?}",
+        scene.name,
+        summary.steps,
+        summary.simulated_time_s,
+        summary.wall_time_s,
+        summary.particle_steps_per_s,
+        summary.threads,
+        100.0 * summary.max_relative_energy_error,
+        summary.stop_reason
+    );
+    eprintln!("wrote {}", out.display());
+    Ok(match summary.stop_reason {
+        StopReason::EndTime => Outcome::Ok,
+        StopReason::Diverged(_) => Outcome::Failed,
+    })
+}
+
+fn history_csv(summary: &RunSummary) -> String {
+    let mut csv = String::from(
+        "time_s,step,dt_s,kinetic_energy_j,internal_energy_j,viscous_energy_j,hourglass_energy_j,\
+         boundary_work_j,energy_error_j,momentum_x_kg_m_s,momentum_y_kg_m_s,momentum_z_kg_m_s,max_speed_m_s\n",
+    );
+    for s in &summary.history {
+        let e = &s.energy;
+        let p = s.momentum_kg_m_s;
+        csv += &format!(
+            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            s.time_s,
+            s.step,
+            s.dt_s,
+            e.kinetic_j,
+            e.internal_j,
+            e.viscous_j,
+            e.hourglass_j,
+            e.boundary_work_j,
+            e.balance_error_j(),
+            p[0],
+            p[1],
+            p[2],
+            s.max_speed_m_s
+        );
+    }
+    csv
+}
+
+/// Writes a temporary file in the same directory, syncs it and renames it over `path`, so that a
+/// reader sees the old file or the whole new one, never a part.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    let mut file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    file.write_all(bytes).and_then(|_| file.sync_all()).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}

@@ -1,0 +1,12 @@
+//! The thread budget: one `--threads` count that the work of a command runs under. Jobs and the
+//! loops inside a job share the same rayon pool. Does not know about file formats.
+
+/// Runs `work` on a rayon pool of `threads` workers (all cores when `None`).
+pub fn with_threads<R: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> R + Send,
+) -> Result<R, rayon::ThreadPoolBuildError> {
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    Ok(pool.install(work))
+}

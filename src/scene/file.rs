@@ -1,0 +1,151 @@
+//! The scene file as written (TOML, unknown keys rejected, units in the key names). Only the shape
+//! of the file: `scene::Scene::try_from` validates it once.
+
+use crate::solver::KernelKind;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// A short name for reports (default: the file stem).
+    pub name: Option<String>,
+    pub block: BlockFile,
+    pub material: MaterialFile,
+    #[serde(default)]
+    pub initial: InitialFile,
+    #[serde(default)]
+    pub boundary: Vec<BoundaryFile>,
+    pub numerics: NumericsFile,
+}
+
+/// A rectangular block on a regular cubic lattice, particles at cell centres.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlockFile {
+    /// Edge lengths along x, y, z (m).
+    pub size_m: [f64; 3],
+    /// Particle counts along x, y, z; give this or `spacing_m`.
+    pub particles: Option<[u32; 3]>,
+    /// Lattice spacing (m); give this or `particles`.
+    pub spacing_m: Option<f64>,
+    /// Position of the block's lower corner (m, default the origin).
+    #[serde(default)]
+    pub origin_m: [f64; 3],
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    pub density_kg_m3: f64,
+    pub bulk_modulus_pa: f64,
+    pub shear_modulus_pa: f64,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialFile {
+    /// Uniform initial velocity of the block (m/s, default at rest).
+    #[serde(default)]
+    pub velocity_m_s: [f64; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Face {
+    XMin,
+    XMax,
+    YMin,
+    YMax,
+    ZMin,
+    ZMax,
+}
+
+impl Face {
+    pub fn axis(self) -> usize {
+        match self {
+            Face::XMin | Face::XMax => 0,
+            Face::YMin | Face::YMax => 1,
+            Face::ZMin | Face::ZMax => 2,
+        }
+    }
+
+    pub fn is_min(self) -> bool {
+        matches!(self, Face::XMin | Face::YMin | Face::ZMin)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+/// A boundary set: the particles within `layers` lattice layers of the named faces have the named
+/// velocity components held at `velocity_m_s`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryFile {
+    pub name: Option<String>,
+    pub faces: Vec<Face>,
+    /// Particle layers from each face (default 1).
+    #[serde(default = "one")]
+    pub layers: u32,
+    /// Prescribed velocity (m/s, default zero: a fixed face).
+    #[serde(default)]
+    pub velocity_m_s: [f64; 3],
+    /// Which components are prescribed (default all three).
+    #[serde(default = "all_axes")]
+    pub components: Vec<Axis>,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn all_axes() -> Vec<Axis> {
+    vec![Axis::X, Axis::Y, Axis::Z]
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsFile {
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// h = kappa * spacing, support 2h (default 1.2, as in the paper).
+    #[serde(default = "default_kappa")]
+    pub kappa: f64,
+    #[serde(default = "yes")]
+    pub gradient_correction: bool,
+    #[serde(default = "default_q1")]
+    pub viscosity_q1: f64,
+    #[serde(default = "default_q2")]
+    pub viscosity_q2: f64,
+    #[serde(default = "default_alpha")]
+    pub hourglass_alpha: f64,
+    #[serde(default = "default_dt_safety")]
+    pub dt_safety: f64,
+    pub end_time_s: f64,
+    /// History sampling interval (s, default end_time_s / 100).
+    pub output_interval_s: Option<f64>,
+}
+
+fn default_kappa() -> f64 {
+    1.2
+}
+fn yes() -> bool {
+    true
+}
+fn default_q1() -> f64 {
+    0.5
+}
+fn default_q2() -> f64 {
+    1.0
+}
+fn default_alpha() -> f64 {
+    10.0
+}
+fn default_dt_safety() -> f64 {
+    0.1
+}

@@ -1,0 +1,366 @@
+//! What is simulated: the scene file (`file`), its validation into a `Scene` (once; after that no
+//! code re-checks input), and the particles, material and boundary sets built from it.
+//! Does not step time.
+
+pub mod file;
+
+use crate::solver::{Body, Constraint, LinearElastic, Numerics, Setup, tensor::Vec3};
+use file::{Axis, Face, SceneFile};
+use std::fmt::Debug;
+use std::path::{Path, PathBuf};
+
+/// Largest particle count a scene may ask for; beyond it one run would not fit in memory here.
+pub const MAX_PARTICLES: usize = 20_000_000;
+
+/// A scene file that cannot be used, with the file, the key and what was expected.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("{path}: cannot read the scene file: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("{path}: {source}")]
+    Invalid { path: PathBuf, source: Invalid },
+}
+
+/// One rejected value: `[numerics] kappa = 3: must be within [0.75, 2]`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key} = {value}: {expected}")]
+pub struct Invalid {
+    pub key: String,
+    pub value: String,
+    pub expected: String,
+}
+
+fn invalid(key: impl Into<String>, value: impl Debug, expected: impl Into<String>) -> Invalid {
+    Invalid { key: key.into(), value: format!("{value:?}"), expected: expected.into() }
+}
+
+/// A regular cubic lattice: particle (ix, iy, iz) sits at origin + (i + 1/2) spacing and has
+/// index ix + nx (iy + ny iz).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lattice {
+    pub origin: Vec3,
+    pub counts: [usize; 3],
+    /// Lattice spacing (m).
+    pub spacing: f64,
+}
+
+impl Lattice {
+    pub fn len(&self) -> usize {
+        self.counts.iter().product()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn index(&self, c: [usize; 3]) -> usize {
+        c[0] + self.counts[0] * (c[1] + self.counts[1] * c[2])
+    }
+
+    pub fn cell(&self, index: usize) -> [usize; 3] {
+        let (nx, ny) = (self.counts[0], self.counts[1]);
+        [index % nx, (index / nx) % ny, index / (nx * ny)]
+    }
+
+    pub fn position(&self, c: [usize; 3]) -> Vec3 {
+        [0, 1, 2].map(|a| self.origin[a] + (c[a] as f64 + 0.5) * self.spacing)
+    }
+
+    /// Whether a lattice cell lies within `layers` layers of a face.
+    pub fn on_face(&self, c: [usize; 3], face: Face, layers: usize) -> bool {
+        let a = face.axis();
+        if face.is_min() { c[a] < layers } else { c[a] + layers >= self.counts[a] }
+    }
+}
+
+/// A validated boundary set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundarySet {
+    pub name: String,
+    pub faces: Vec<Face>,
+    pub layers: usize,
+    pub velocity: Vec3,
+    pub mask: [bool; 3],
+}
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub lattice: Lattice,
+    pub material: LinearElastic,
+    pub initial_velocity: Vec3,
+    pub boundaries: Vec<BoundarySet>,
+    pub numerics: Numerics,
+    /// The file as read, for the record in result files.
+    pub file: SceneFile,
+}
+
+impl Scene {
+    /// Reads, parses and validates a scene file; every error names the file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.into(), source })?;
+        Scene::parse(&text, path)
+    }
+
+    /// Parses and validates scene text; `path` names it in errors and gives the default name.
+    pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
+        let file: SceneFile =
+            toml::from_str(text).map_err(|e| SceneError::Parse { path: path.into(), message: e.to_string() })?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        Scene::validate(file, &stem).map_err(|source| SceneError::Invalid { path: path.into(), source })
+    }
+
+    /// Validates a parsed file; `default_name` names the scene when the file does not.
+    pub fn validate(file: SceneFile, default_name: &str) -> Result<Scene, Invalid> {
+        let lattice = validate_block(&file.block)?;
+        let m = &file.material;
+        for (key, value) in [
+            ("density_kg_m3", m.density_kg_m3),
+            ("bulk_modulus_pa", m.bulk_modulus_pa),
+            ("shear_modulus_pa", m.shear_modulus_pa),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(invalid(format!("[material] {key}"), value, "must be positive and finite"));
+            }
+        }
+        let material = LinearElastic {
+            density: m.density_kg_m3,
+            bulk_modulus: m.bulk_modulus_pa,
+            shear_modulus: m.shear_modulus_pa,
+        };
+        let initial_velocity = file.initial.velocity_m_s;
+        if initial_velocity.iter().any(|v| !v.is_finite()) {
+            return Err(invalid("[initial] velocity_m_s", initial_velocity, "every component must be finite"));
+        }
+        let boundaries = file
+            .boundary
+            .iter()
+            .enumerate()
+            .map(|(k, b)| validate_boundary(k, b, &lattice))
+            .collect::<Result<Vec<_>, _>>()?;
+        check_boundary_conflicts(&boundaries, &lattice)?;
+        let numerics = validate_numerics(&file.numerics)?;
+        let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
+        Ok(Scene { name, lattice, material, initial_velocity, boundaries, numerics, file })
+    }
+
+    /// The particles, weights, initial velocities and constraints the solver starts from.
+    pub fn setup(&self) -> Setup {
+        let lattice = &self.lattice;
+        let n = lattice.len();
+        let cell_volume = lattice.spacing.powi(3);
+        let position = (0..n).map(|i| lattice.position(lattice.cell(i))).collect();
+        let constraints = (0..n).filter_map(|i| self.constraint_of(i)).collect();
+        Setup {
+            body: Body {
+                position,
+                mass: vec![self.material.density * cell_volume; n],
+                volume: vec![cell_volume; n],
+                velocity: vec![self.initial_velocity; n],
+                spacing: lattice.spacing,
+                constraints,
+            },
+            material: self.material,
+            numerics: self.numerics,
+        }
+    }
+
+    fn constraint_of(&self, i: usize) -> Option<Constraint> {
+        let c = self.lattice.cell(i);
+        let mut out = Constraint { particle: i as u32, mask: [false; 3], velocity: [0.0; 3] };
+        for b in &self.boundaries {
+            if b.faces.iter().any(|&f| self.lattice.on_face(c, f, b.layers)) {
+                for a in 0..3 {
+                    if b.mask[a] {
+                        out.mask[a] = true;
+                        out.velocity[a] = b.velocity[a];
+                    }
+                }
+            }
+        }
+        out.mask.iter().any(|&m| m).then_some(out)
+    }
+}
+
+fn validate_block(block: &file::BlockFile) -> Result<Lattice, Invalid> {
+    let size = block.size_m;
+    if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(invalid("[block] size_m", size, "every edge length must be positive and finite"));
+    }
+    if block.origin_m.iter().any(|o| !o.is_finite()) {
+        return Err(invalid("[block] origin_m", block.origin_m, "every component must be finite"));
+    }
+    let (counts, spacing) = match (block.particles, block.spacing_m) {
+        (Some(particles), None) => {
+            if particles.contains(&0) {
+                return Err(invalid("[block] particles", particles, "every count must be at least 1"));
+            }
+            let spacings = [0, 1, 2].map(|a| size[a] / particles[a] as f64);
+            // 1e-9 relative: the lattice must be cubic; this only forgives decimal round-off.
+            if spacings.iter().any(|s| (s - spacings[0]).abs() > 1e-9 * spacings[0]) {
+                return Err(invalid(
+                    "[block] particles",
+                    particles,
+                    format!(
+                        "size_m / particles must give the same spacing on every axis (cubic lattice); got {spacings:?} m"
+                    ),
+                ));
+            }
+            (particles.map(|p| p as usize), spacings[0])
+        }
+        (None, Some(spacing)) => {
+            if !(spacing.is_finite() && spacing > 0.0) {
+                return Err(invalid("[block] spacing_m", spacing, "must be positive and finite"));
+            }
+            let exact = size.map(|s| s / spacing);
+            let counts = exact.map(|c| c.round());
+            // 1e-6 of a cell: decimal round-off, not a partial layer.
+            if (0..3).any(|a| counts[a] < 1.0 || (exact[a] - counts[a]).abs() > 1e-6) {
+                return Err(invalid(
+                    "[block] spacing_m",
+                    spacing,
+                    format!("must divide every edge of size_m = {size:?} into a whole number of particles"),
+                ));
+            }
+            if counts.iter().product::<f64>() > MAX_PARTICLES as f64 {
+                return Err(invalid(
+                    "[block] spacing_m",
+                    spacing,
+                    format!("gives more than {MAX_PARTICLES} particles"),
+                ));
+            }
+            (counts.map(|c| c as usize), spacing)
+        }
+        _ => {
+            let given = match (block.particles, block.spacing_m) {
+                (Some(p), Some(s)) => format!("{p:?}, {s:?}"),
+                _ => "neither given".to_string(),
+            };
+            return Err(Invalid {
+                key: "[block] particles, spacing_m".into(),
+                value: given,
+                expected: "give exactly one of particles and spacing_m".into(),
+            });
+        }
+    };
+    if counts.iter().product::<usize>() > MAX_PARTICLES {
+        return Err(invalid("[block] particles", counts, format!("more than {MAX_PARTICLES} particles")));
+    }
+    Ok(Lattice { origin: block.origin_m, counts, spacing })
+}
+
+fn validate_boundary(k: usize, b: &file::BoundaryFile, lattice: &Lattice) -> Result<BoundarySet, Invalid> {
+    let name = b.name.clone().unwrap_or_else(|| format!("boundary {}", k + 1));
+    let key = |field: &str| format!("[[boundary]] #{} ({name}) {field}", k + 1);
+    if b.faces.is_empty() {
+        return Err(invalid(
+            key("faces"),
+            &b.faces,
+            "name at least one face (x_min, x_max, y_min, y_max, z_min, z_max)",
+        ));
+    }
+    for &face in &b.faces {
+        let count = lattice.counts[face.axis()];
+        if b.layers == 0 || b.layers as usize > count {
+            return Err(invalid(
+                key("layers"),
+                b.layers,
+                format!("must be within [1, {count}], the particles along that axis"),
+            ));
+        }
+    }
+    if b.components.is_empty() {
+        return Err(invalid(key("components"), &b.components, "name at least one of x, y, z"));
+    }
+    let mut mask = [false; 3];
+    for c in &b.components {
+        let a = match c {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        };
+        if mask[a] {
+            return Err(invalid(key("components"), &b.components, "each component at most once"));
+        }
+        mask[a] = true;
+    }
+    if b.velocity_m_s.iter().any(|v| !v.is_finite()) {
+        return Err(invalid(key("velocity_m_s"), b.velocity_m_s, "every component must be finite"));
+    }
+    Ok(BoundarySet { name, faces: b.faces.clone(), layers: b.layers as usize, velocity: b.velocity_m_s, mask })
+}
+
+/// Two sets may share particles (an edge of two fixed faces) only if they prescribe the same value.
+fn check_boundary_conflicts(sets: &[BoundarySet], lattice: &Lattice) -> Result<(), Invalid> {
+    for (k, a) in sets.iter().enumerate() {
+        for (l, b) in sets.iter().enumerate().skip(k + 1) {
+            for axis in 0..3 {
+                if !(a.mask[axis] && b.mask[axis]) || a.velocity[axis] == b.velocity[axis] {
+                    continue;
+                }
+                let shared = (0..lattice.len()).map(|i| lattice.cell(i)).find(|&c| {
+                    a.faces.iter().any(|&f| lattice.on_face(c, f, a.layers))
+                        && b.faces.iter().any(|&f| lattice.on_face(c, f, b.layers))
+                });
+                if let Some(c) = shared {
+                    return Err(invalid(
+                        format!("[[boundary]] #{} ({}) velocity_m_s", l + 1, b.name),
+                        b.velocity,
+                        format!(
+                            "conflicts with #{} ({}) = {:?} on component {} at lattice cell {c:?}; shared particles need equal values",
+                            k + 1,
+                            a.name,
+                            a.velocity,
+                            ["x", "y", "z"][axis]
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
+    let key = |k: &str| format!("[numerics] {k}");
+    // kappa below 0.75 leaves only the 6 face neighbours (support < 1.5 dx); above 2 the pair count
+    // (> 250 per particle) buys no accuracy at this order.
+    if !(0.75..=2.0).contains(&n.kappa) {
+        return Err(invalid(key("kappa"), n.kappa, "must be within [0.75, 2.0] (h = kappa * spacing)"));
+    }
+    for (k, v) in
+        [("viscosity_q1", n.viscosity_q1), ("viscosity_q2", n.viscosity_q2), ("hourglass_alpha", n.hourglass_alpha)]
+    {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(key(k), v, "must be zero or positive, and finite"));
+        }
+    }
+    if !(n.dt_safety > 0.0 && n.dt_safety <= 1.0) {
+        return Err(invalid(
+            key("dt_safety"),
+            n.dt_safety,
+            "must be within (0, 1] (dt = dt_safety * support / (c + |v|))",
+        ));
+    }
+    if !(n.end_time_s.is_finite() && n.end_time_s > 0.0) {
+        return Err(invalid(key("end_time_s"), n.end_time_s, "must be positive and finite"));
+    }
+    let output_interval = n.output_interval_s.unwrap_or(n.end_time_s / 100.0);
+    if !(output_interval > 0.0 && output_interval <= n.end_time_s) {
+        return Err(invalid(key("output_interval_s"), output_interval, "must be within (0, end_time_s]"));
+    }
+    Ok(Numerics {
+        kernel: n.kernel,
+        kappa: n.kappa,
+        gradient_correction: n.gradient_correction,
+        viscosity_q1: n.viscosity_q1,
+        viscosity_q2: n.viscosity_q2,
+        hourglass_alpha: n.hourglass_alpha,
+        dt_safety: n.dt_safety,
+        end_time: n.end_time_s,
+        output_interval,
+    })
+}

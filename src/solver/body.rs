@@ -1,0 +1,67 @@
+//! What the solver is given: particles in their reference configuration, their weights, the
+//! material, the numerics and the prescribed velocities. Built by `scene`; the solver never reads files.
+
+use super::kernel::KernelKind;
+use super::material::LinearElastic;
+use super::tensor::Vec3;
+
+/// The particles of one deformable body, in the reference configuration.
+///
+/// Masses and volumes are per particle and independent: heterogeneity changes exactly these weights
+/// (V_j = m_j / rho), so nothing in the solver assumes that they are equal.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Reference positions X_i (m).
+    pub position: Vec<Vec3>,
+    /// Particle masses m_i (kg).
+    pub mass: Vec<f64>,
+    /// Reference volumes V_i (m^3), the weights of the SPH sums.
+    pub volume: Vec<f64>,
+    /// Initial velocities (m/s).
+    pub velocity: Vec<Vec3>,
+    /// Lattice spacing dx (m); the smoothing length is kappa * dx whatever the weights.
+    pub spacing: f64,
+    /// Velocity components held at prescribed values (boundary sets), one entry per particle at most.
+    pub constraints: Vec<Constraint>,
+}
+
+/// Prescribed velocity components of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraint {
+    pub particle: u32,
+    /// Which components (x, y, z) are prescribed.
+    pub mask: [bool; 3],
+    /// The prescribed values (m/s); only the masked components are used.
+    pub velocity: Vec3,
+}
+
+/// Numerical parameters of a run, already validated (see `scene` for ranges).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Numerics {
+    /// Smoothing kernel (default cubic B-spline).
+    pub kernel: KernelKind,
+    /// Smoothing length as a multiple of the lattice spacing, h = kappa dx; support 2h (default 1.2).
+    pub kappa: f64,
+    /// Correct the kernel gradient with the shape matrix K_i^-1 (default true).
+    pub gradient_correction: bool,
+    /// Linear artificial-viscosity coefficient Q1 (dimensionless, default 0.5).
+    pub viscosity_q1: f64,
+    /// Quadratic artificial-viscosity coefficient Q2 (dimensionless, default 1.0).
+    pub viscosity_q2: f64,
+    /// Hourglass-control amplitude alpha (dimensionless, default 10, as in the LAMMPS SMD examples).
+    pub hourglass_alpha: f64,
+    /// Time-step safety factor C in dt = C H / (c + |v|max), H the support radius (default 0.1).
+    pub dt_safety: f64,
+    /// Simulated end time (s).
+    pub end_time: f64,
+    /// Interval between history samples (s).
+    pub output_interval: f64,
+}
+
+/// Everything one simulation needs.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub body: Body,
+    pub material: LinearElastic,
+    pub numerics: Numerics,
+}

@@ -1,0 +1,460 @@
+//! The time loop: velocity-Verlet integration with a CFL time step, prescribed velocities, the
+//! divergence checks and the history of a run. Owns the particle state as per-field arrays; every
+//! parallel loop gathers into particle i and writes only i, and every reduction that feeds the
+//! physics is exact (max) or sequential, so results do not depend on the thread count.
+
+use super::body::{Constraint, Numerics, Setup};
+use super::energy::EnergyLedger;
+use super::forces::{ForceConstants, ForceInputs, ParticleForce, particle_force};
+use super::kernel::Kernel;
+use super::kinematics::{MaterialPoint, deformation_gradient, update_material_point};
+use super::material::LinearElastic;
+use super::neighbours::NeighbourList;
+use super::reference::{ReferencePairs, shape_inverses};
+use super::tensor::{Mat3, Vec3, dot, scale, sub};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
+pub const DET_F_MIN: f64 = 0.2;
+pub const DET_F_MAX: f64 = 2.0;
+
+/// Why a setup cannot be simulated.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SetupError {
+    #[error("the body has no particles")]
+    Empty,
+    #[error("particle {0} has a degenerate neighbourhood (singular shape matrix); raise kappa")]
+    DegenerateNeighbourhood(usize),
+}
+
+/// Why a run stopped.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
+pub enum StopReason {
+    /// Reached the scene's end time.
+    EndTime,
+    /// The state became unphysical; the detail says how.
+    Diverged(String),
+}
+
+/// One row of the time history.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct HistorySample {
+    pub time_s: f64,
+    pub step: u64,
+    pub dt_s: f64,
+    pub energy: EnergyLedger,
+    /// Σ m v (kg m/s).
+    pub momentum_kg_m_s: Vec3,
+    /// max |v| (m/s).
+    pub max_speed_m_s: f64,
+}
+
+/// Counts that describe the discretisation.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Discretisation {
+    pub particles: usize,
+    pub directed_pairs: usize,
+    pub mean_neighbours: f64,
+    pub min_neighbours: usize,
+    pub max_neighbours: usize,
+    pub spacing_m: f64,
+    pub smoothing_length_m: f64,
+    pub support_m: f64,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    pub stop_reason: StopReason,
+    pub steps: u64,
+    pub simulated_time_s: f64,
+    pub wall_time_s: f64,
+    pub particle_steps_per_s: f64,
+    pub threads: usize,
+    pub discretisation: Discretisation,
+    pub energy: EnergyLedger,
+    /// Largest relative energy-balance error over the history samples.
+    pub max_relative_energy_error: f64,
+    pub history: Vec<HistorySample>,
+}
+
+/// A body being simulated: reference data (fixed) and state (advanced by `step`).
+pub struct Simulation {
+    numerics: Numerics,
+    material: LinearElastic,
+    constants: ForceConstants,
+    discretisation: Discretisation,
+    constraints: Vec<Constraint>,
+    // Reference data, fixed for the run.
+    reference_position: Vec<Vec3>,
+    mass: Vec<f64>,
+    volume: Vec<f64>,
+    pairs: ReferencePairs,
+    shape_inverse: Vec<Mat3>,
+    // State.
+    position: Vec<Vec3>,
+    velocity: Vec<Vec3>,
+    velocity_estimate: Vec<Vec3>,
+    force: Vec<ParticleForce>,
+    material_point: Vec<MaterialPoint>,
+    deformation_gradient: Vec<Mat3>,
+    /// det F per particle; NaN where the polar decomposition failed.
+    det_f: Vec<f64>,
+    pk1_corrected: Vec<Mat3>,
+    /// Forces on the constrained particles at the start of the step (reused buffer).
+    boundary_force_buffer: Vec<Vec3>,
+    viscous_energy: Vec<f64>,
+    hourglass_energy: Vec<f64>,
+    boundary_work: f64,
+    initial_energy: f64,
+    time: f64,
+    steps: u64,
+    dt: f64,
+}
+
+impl Simulation {
+    pub fn new(setup: Setup) -> Result<Simulation, SetupError> {
+        let Setup { body, material, numerics } = setup;
+        let n = body.position.len();
+        if n == 0 {
+            return Err(SetupError::Empty);
+        }
+        let kernel = Kernel::new(numerics.kernel, numerics.kappa * body.spacing);
+        let neighbours = NeighbourList::build(&body.position, kernel.support());
+        let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
+        let shape_inverse = shape_inverses(&pairs, &body.volume, numerics.gradient_correction)
+            .map_err(SetupError::DegenerateNeighbourhood)?;
+        let counts = (0..n).map(|i| neighbours.of(i).len());
+        let discretisation = Discretisation {
+            particles: n,
+            directed_pairs: neighbours.partners.len(),
+            mean_neighbours: neighbours.mean_count(),
+            min_neighbours: counts.clone().min().unwrap_or(0),
+            max_neighbours: counts.max().unwrap_or(0),
+            spacing_m: body.spacing,
+            smoothing_length_m: kernel.h,
+            support_m: kernel.support(),
+        };
+        let constants = ForceConstants {
+            support: kernel.support(),
+            wave_speed: material.wave_speed(),
+            density: material.density,
+            youngs_modulus: material.youngs_modulus(),
+            viscosity_q1: numerics.viscosity_q1,
+            viscosity_q2: numerics.viscosity_q2,
+            hourglass_alpha: numerics.hourglass_alpha,
+        };
+        let mut sim = Simulation {
+            numerics,
+            material,
+            constants,
+            discretisation,
+            constraints: body.constraints,
+            position: body.position.clone(),
+            reference_position: body.position,
+            velocity_estimate: body.velocity.clone(),
+            velocity: body.velocity,
+            mass: body.mass,
+            volume: body.volume,
+            pairs,
+            shape_inverse,
+            force: vec![ParticleForce::default(); n],
+            material_point: vec![MaterialPoint { stress: Mat3::ZERO, internal_energy: 0.0 }; n],
+            deformation_gradient: vec![Mat3::IDENTITY; n],
+            det_f: vec![1.0; n],
+            pk1_corrected: vec![Mat3::ZERO; n],
+            boundary_force_buffer: Vec::new(),
+            viscous_energy: vec![0.0; n],
+            hourglass_energy: vec![0.0; n],
+            boundary_work: 0.0,
+            initial_energy: 0.0,
+            time: 0.0,
+            steps: 0,
+            dt: 0.0,
+        };
+        sim.apply_constraints();
+        sim.velocity_estimate.clone_from(&sim.velocity);
+        // Forces at t = 0 (a zero step: no stress increment, no energy).
+        sim.compute_stress(0.0);
+        sim.compute_forces(0.0);
+        sim.initial_energy = sim.kinetic_energy();
+        Ok(sim)
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    pub fn discretisation(&self) -> Discretisation {
+        self.discretisation
+    }
+
+    pub fn reference_position(&self) -> &[Vec3] {
+        &self.reference_position
+    }
+
+    pub fn position(&self) -> &[Vec3] {
+        &self.position
+    }
+
+    pub fn velocity(&self) -> &[Vec3] {
+        &self.velocity
+    }
+
+    pub fn mass(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Cauchy stress of particle i in the current frame (Pa, tension positive).
+    pub fn cauchy_stress(&self, i: usize) -> Mat3 {
+        let (rotation, _) =
+            self.deformation_gradient[i].polar_decomposition().unwrap_or((Mat3::IDENTITY, Mat3::IDENTITY));
+        rotation.matmul(&self.material_point[i].stress).matmul(&rotation.transpose())
+    }
+
+    /// Unrotated Cauchy stress of every particle (Pa).
+    pub fn unrotated_stress(&self) -> impl Iterator<Item = Mat3> + '_ {
+        self.material_point.iter().map(|p| p.stress)
+    }
+
+    pub fn deformation_gradient(&self, i: usize) -> Mat3 {
+        self.deformation_gradient[i]
+    }
+
+    /// The CFL time step dt = C H / (c_max + |v|_max) for the current state.
+    pub fn stable_time_step(&self) -> f64 {
+        let max_det_f = self.det_f.par_iter().copied().reduce(|| 0.0, f64::max);
+        let max_speed = self.max_speed();
+        self.numerics.dt_safety * self.constants.support / (self.material.wave_speed_at(max_det_f) + max_speed)
+    }
+
+    fn max_speed(&self) -> f64 {
+        self.velocity.par_iter().map(|v| dot(*v, *v)).reduce(|| 0.0, f64::max).sqrt()
+    }
+
+    /// One velocity-Verlet step (PHYSICS.md §1.8). Returns the divergence if the new state is unphysical.
+    pub fn step(&mut self) -> Result<(), String> {
+        let dt = self.stable_time_step();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(format!("time step {dt:e} s is not positive and finite"));
+        }
+        self.dt = dt;
+        let half = 0.5 * dt;
+        let mut old_boundary_forces = std::mem::take(&mut self.boundary_force_buffer);
+        old_boundary_forces.clear();
+        old_boundary_forces.extend(self.constraints.iter().map(|c| self.force[c.particle as usize].total));
+        // Half kick, the extrapolated velocity for the rates, drift.
+        let (force, mass) = (&self.force, &self.mass);
+        (&mut self.velocity, &mut self.velocity_estimate, &mut self.position).into_par_iter().enumerate().for_each(
+            |(i, (v, v_est, x))| {
+                let kick = scale(half / mass[i], force[i].total);
+                *v = [v[0] + kick[0], v[1] + kick[1], v[2] + kick[2]];
+                *v_est = [v[0] + kick[0], v[1] + kick[1], v[2] + kick[2]];
+                *x = [x[0] + dt * v[0], x[1] + dt * v[1], x[2] + dt * v[2]];
+            },
+        );
+        // Prescribed components: velocities set, positions moved with them (the drift above used the
+        // unconstrained half-step velocity, so redo it from the previous position).
+        for c in &self.constraints {
+            let i = c.particle as usize;
+            for a in 0..3 {
+                if c.mask[a] {
+                    let drifted_with = self.velocity[i][a];
+                    self.position[i][a] += dt * (c.velocity[a] - drifted_with);
+                    self.velocity[i][a] = c.velocity[a];
+                    self.velocity_estimate[i][a] = c.velocity[a];
+                }
+            }
+        }
+        self.compute_stress(dt);
+        if let Some(i) = self.det_f.iter().position(|d| !(DET_F_MIN..=DET_F_MAX).contains(d)) {
+            return Err(format!(
+                "particle {i} at t = {:.6e} s: det F = {:.4} outside [{DET_F_MIN}, {DET_F_MAX}]",
+                self.time + dt,
+                self.det_f[i]
+            ));
+        }
+        self.compute_forces(dt);
+        // Second half kick.
+        let (force, mass) = (&self.force, &self.mass);
+        self.velocity.par_iter_mut().enumerate().for_each(|(i, v)| {
+            let kick = scale(half / mass[i], force[i].total);
+            *v = [v[0] + kick[0], v[1] + kick[1], v[2] + kick[2]];
+        });
+        // Work of the reactions that hold the prescribed components: the internal force there does
+        // work -f.dx on the boundary, trapezoidal in time over the step's displacement.
+        for (c, old) in self.constraints.iter().zip(&old_boundary_forces) {
+            let new = self.force[c.particle as usize].total;
+            for a in 0..3 {
+                if c.mask[a] {
+                    self.boundary_work -= 0.5 * (old[a] + new[a]) * dt * c.velocity[a];
+                    self.velocity[c.particle as usize][a] = c.velocity[a];
+                }
+            }
+        }
+        self.boundary_force_buffer = old_boundary_forces;
+        self.time += dt;
+        self.steps += 1;
+        Ok(())
+    }
+
+    fn apply_constraints(&mut self) {
+        for c in &self.constraints {
+            for a in 0..3 {
+                if c.mask[a] {
+                    self.velocity[c.particle as usize][a] = c.velocity[a];
+                }
+            }
+        }
+    }
+
+    /// Pass 1: F, Ḟ, stress update and P B for every particle. The rate Ḟ uses the drift velocity
+    /// v^{n+1/2} (central difference, as LS-DYNA) rather than LAMMPS's extrapolated v^{n+1}: the
+    /// strain increment is then exactly the one of the positions, and the stress stays consistent
+    /// with F, which closes the energy balance to second order.
+    fn compute_stress(&mut self, dt: f64) {
+        let (pairs, volume, x, v_half, b) =
+            (&self.pairs, &self.volume, &self.position, &self.velocity, &self.shape_inverse);
+        let material = &self.material;
+        (&mut self.material_point, &mut self.deformation_gradient, &mut self.det_f, &mut self.pk1_corrected)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (point, f_out, det_out, pk1_out))| {
+                let (f, f_rate) = deformation_gradient(i, pairs.of(i), volume, x, v_half, &b[i]);
+                let state = update_material_point(material, point, f, f_rate, &b[i], volume[i], dt);
+                (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);
+            });
+    }
+
+    /// Pass 2: pair forces, and the energy the viscosity and hourglass control take over the step
+    /// (trapezoidal in time over the drift dx = dt v^{n+1/2}).
+    fn compute_forces(&mut self, dt: f64) {
+        let input = ForceInputs {
+            constants: self.constants,
+            mass: &self.mass,
+            volume: &self.volume,
+            position: &self.position,
+            velocity: &self.velocity_estimate,
+            deformation_gradient: &self.deformation_gradient,
+            pk1_corrected: &self.pk1_corrected,
+        };
+        let (pairs, v_half) = (&self.pairs, &self.velocity);
+        (&mut self.force, &mut self.viscous_energy, &mut self.hourglass_energy).into_par_iter().enumerate().for_each(
+            |(i, (force, e_visc, e_hg))| {
+                let new = particle_force(i, pairs.of(i), &input);
+                let dx = scale(dt, v_half[i]);
+                *e_visc -= 0.5 * dot([0, 1, 2].map(|a| force.viscous[a] + new.viscous[a]), dx);
+                *e_hg -= 0.5 * dot([0, 1, 2].map(|a| force.hourglass[a] + new.hourglass[a]), dx);
+                *force = new;
+            },
+        );
+    }
+
+    pub fn kinetic_energy(&self) -> f64 {
+        self.velocity.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * dot(*v, *v)).sum()
+    }
+
+    pub fn energy(&self) -> EnergyLedger {
+        EnergyLedger {
+            kinetic_j: self.kinetic_energy(),
+            internal_j: self.material_point.iter().map(|p| p.internal_energy).sum(),
+            viscous_j: self.viscous_energy.iter().sum(),
+            hourglass_j: self.hourglass_energy.iter().sum(),
+            boundary_work_j: self.boundary_work,
+            initial_j: self.initial_energy,
+        }
+    }
+
+    pub fn momentum(&self) -> Vec3 {
+        let mut p = [0.0; 3];
+        for (v, m) in self.velocity.iter().zip(&self.mass) {
+            for a in 0..3 {
+                p[a] += m * v[a];
+            }
+        }
+        p
+    }
+
+    /// max |x - X| over the body (m).
+    pub fn max_displacement(&self) -> f64 {
+        self.position
+            .iter()
+            .zip(&self.reference_position)
+            .map(|(x, x0)| {
+                let u = sub(*x, *x0);
+                dot(u, u)
+            })
+            .fold(0.0, f64::max)
+            .sqrt()
+    }
+
+    pub fn sample(&self) -> HistorySample {
+        HistorySample {
+            time_s: self.time,
+            step: self.steps,
+            dt_s: self.dt,
+            energy: self.energy(),
+            momentum_kg_m_s: self.momentum(),
+            max_speed_m_s: self.max_speed(),
+        }
+    }
+
+    /// Runs to the end time, sampling the history every output interval. An energy balance off by
+    /// more than half the energy in the system counts as divergence.
+    pub fn run(mut self) -> RunSummary {
+        let started = Instant::now();
+        let end = self.numerics.end_time;
+        let interval = self.numerics.output_interval;
+        let mut history = vec![self.sample()];
+        let mut next_output = interval;
+        let mut stop_reason = StopReason::EndTime;
+        // The last step lands on or just past the end time; the 1e-9 margin keeps a round-off
+        // remainder from adding one more step.
+        while self.time < end * (1.0 - 1e-9) {
+            if let Err(why) = self.step() {
+                stop_reason = StopReason::Diverged(why);
+                break;
+            }
+            if self.time >= next_output * (1.0 - 1e-9) || self.time >= end * (1.0 - 1e-9) {
+                let sample = self.sample();
+                history.push(sample);
+                while next_output <= self.time * (1.0 + 1e-9) {
+                    next_output += interval;
+                }
+                let error = sample.energy.relative_error();
+                if !error.is_finite() || error > 0.5 {
+                    stop_reason = StopReason::Diverged(format!(
+                        "energy balance off by {:.1} % at t = {:.6e} s",
+                        100.0 * error,
+                        self.time
+                    ));
+                    break;
+                }
+            }
+        }
+        if history.last().map(|s| s.step) != Some(self.steps) {
+            history.push(self.sample());
+        }
+        let wall_time_s = started.elapsed().as_secs_f64();
+        let max_relative_energy_error = history.iter().map(|s| s.energy.relative_error()).fold(0.0, f64::max);
+        RunSummary {
+            stop_reason,
+            steps: self.steps,
+            simulated_time_s: self.time,
+            wall_time_s,
+            particle_steps_per_s: self.discretisation.particles as f64 * self.steps as f64 / wall_time_s.max(1e-12),
+            threads: rayon::current_num_threads(),
+            discretisation: self.discretisation,
+            energy: self.energy(),
+            max_relative_energy_error,
+            history,
+        }
+    }
+}

@@ -1,0 +1,80 @@
+//! Pass 1 of a step, per particle: the corrected deformation gradient F and its rate, the polar
+//! decomposition, the unrotated rate of deformation and the stress update, ending in the corrected
+//! first Piola-Kirchhoff stress P B that pass 2 needs. Gathers from neighbours, writes only particle i.
+
+use super::material::LinearElastic;
+use super::reference::ReferencePair;
+use super::tensor::{Mat3, Vec3, sub};
+
+/// F_i = I + [-Σ_j V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j V_j (v_j - v_i) ⊗ g_ij] B_i
+/// (PHYSICS.md §1.3). Both are exact for affine fields whatever the positive volumes V_j.
+pub fn deformation_gradient(
+    i: usize,
+    pairs: &[ReferencePair],
+    volume: &[f64],
+    position: &[Vec3],
+    velocity: &[Vec3],
+    shape_inverse: &Mat3,
+) -> (Mat3, Mat3) {
+    let (xi, vi) = (position[i], velocity[i]);
+    let mut displacement_sum = Mat3::ZERO;
+    let mut velocity_sum = Mat3::ZERO;
+    for p in pairs {
+        let j = p.j as usize;
+        let g = p.gradient();
+        let vol = -volume[j];
+        // u_j - u_i = (x_j - x_i) - X_ij
+        let du = sub(sub(position[j], xi), p.dx0);
+        displacement_sum += Mat3::outer(du, g) * vol;
+        velocity_sum += Mat3::outer(sub(velocity[j], vi), g) * vol;
+    }
+    (Mat3::IDENTITY + displacement_sum.matmul(shape_inverse), velocity_sum.matmul(shape_inverse))
+}
+
+/// The state a particle carries from step to step and what pass 1 derives from it.
+#[derive(Clone, Copy, Debug)]
+pub struct MaterialPoint {
+    /// Unrotated Cauchy stress sigma-hat (Pa), tension positive.
+    pub stress: Mat3,
+    /// Internal (stress) energy of the particle (J), integrated from the stress power.
+    pub internal_energy: f64,
+}
+
+/// What pass 1 hands to pass 2 and the time-step control.
+#[derive(Clone, Copy, Debug)]
+pub struct StressState {
+    pub deformation_gradient: Mat3,
+    /// det F; NaN when the polar decomposition failed.
+    pub det_f: f64,
+    /// P B: the first Piola-Kirchhoff stress premultiplied by the shape inverse (Pa/m^0).
+    pub pk1_corrected: Mat3,
+}
+
+/// Advances one particle's stress over dt from its F and Ḟ. The internal energy grows by the stress
+/// power J V0 sigma : d, integrated with the mid-step stress (exact for the linear law).
+pub fn update_material_point(
+    material: &LinearElastic,
+    point: &mut MaterialPoint,
+    f: Mat3,
+    f_rate: Mat3,
+    shape_inverse: &Mat3,
+    reference_volume: f64,
+    dt: f64,
+) -> StressState {
+    let failed = StressState { deformation_gradient: f, det_f: f64::NAN, pk1_corrected: Mat3::ZERO };
+    let Some((rotation, _stretch)) = f.polar_decomposition() else {
+        return failed;
+    };
+    let Some(f_inv) = f.inverse() else {
+        return failed;
+    };
+    let det_f = f.determinant();
+    let velocity_gradient = f_rate.matmul(&f_inv);
+    let rate = rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&rotation);
+    let new_stress = material.update_stress(&point.stress, &rate, dt);
+    point.internal_energy += dt * det_f * reference_volume * ((point.stress + new_stress) * 0.5).contract(&rate);
+    point.stress = new_stress;
+    let cauchy = rotation.matmul(&new_stress).matmul(&rotation.transpose());
+    let pk1 = cauchy.matmul(&f_inv.transpose()) * det_f;
+    StressState { deformation_gradient: f, det_f, pk1_corrected: pk1.matmul(shape_inverse) }
+}

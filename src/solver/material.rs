@@ -1,0 +1,50 @@
+//! Constitutive update in the unrotated (corotational) frame: hypoelastic linear elasticity with a
+//! linear equation of state. Pure per-particle functions; no neighbours, no time loop.
+
+use super::tensor::Mat3;
+
+/// Isotropic linear elasticity, parameterised as the paper's Tab. 1 gives it (K and G).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearElastic {
+    /// Reference mass density rho_0 (kg/m^3).
+    pub density: f64,
+    /// Bulk modulus K (Pa).
+    pub bulk_modulus: f64,
+    /// Shear modulus G (Pa).
+    pub shear_modulus: f64,
+}
+
+impl LinearElastic {
+    /// P-wave modulus M = K + 4G/3 (Pa).
+    pub fn p_wave_modulus(&self) -> f64 {
+        self.bulk_modulus + 4.0 / 3.0 * self.shear_modulus
+    }
+
+    /// Young's modulus E = 9KG / (3K + G) (Pa).
+    pub fn youngs_modulus(&self) -> f64 {
+        9.0 * self.bulk_modulus * self.shear_modulus / (3.0 * self.bulk_modulus + self.shear_modulus)
+    }
+
+    /// Poisson's ratio (3K - 2G) / (2(3K + G)).
+    pub fn poisson_ratio(&self) -> f64 {
+        let (k, g) = (self.bulk_modulus, self.shear_modulus);
+        (3.0 * k - 2.0 * g) / (2.0 * (3.0 * k + g))
+    }
+
+    /// Reference longitudinal wave speed c_p = sqrt(M / rho_0) (m/s).
+    pub fn wave_speed(&self) -> f64 {
+        (self.p_wave_modulus() / self.density).sqrt()
+    }
+
+    /// Longitudinal wave speed at the current density rho_0 / J (m/s).
+    pub fn wave_speed_at(&self, det_f: f64) -> f64 {
+        (self.p_wave_modulus() * det_f / self.density).sqrt()
+    }
+
+    /// Advances the unrotated Cauchy stress over dt with the unrotated rate of deformation d:
+    /// sigma += dt (K tr(d) I + 2G dev(d)).
+    pub fn update_stress(&self, stress: &Mat3, rate: &Mat3, dt: f64) -> Mat3 {
+        let increment = Mat3::diagonal(self.bulk_modulus * rate.trace()) + rate.deviator() * (2.0 * self.shear_modulus);
+        *stress + increment * dt
+    }
+}

@@ -1,0 +1,26 @@
+//! Total-Lagrangian SPH for elastic solids, after LAMMPS SMD's TLSPH (PHYSICS.md §1): reference
+//! neighbour lists built once, kernel data and corrected-gradient shape matrices computed once, the
+//! deformation gradient and its rate, polar decomposition, an unrotated hypoelastic stress update,
+//! first Piola-Kirchhoff pair forces, artificial viscosity, Ganzenmüller hourglass control and
+//! velocity-Verlet integration with an energy ledger.
+//!
+//! Not in scope here: files, campaigns, damage and contact (later issues). Known approximations:
+//! hypoelastic (rate) stress, so large-strain cycles are not exactly path-independent; the hourglass
+//! force is not derived from a potential, so its work is booked in the ledger rather than conserved.
+
+pub mod body;
+pub mod energy;
+pub mod forces;
+pub mod integrator;
+pub mod kernel;
+pub mod kinematics;
+pub mod material;
+pub mod neighbours;
+pub mod reference;
+pub mod tensor;
+
+pub use body::{Body, Constraint, Numerics, Setup};
+pub use energy::EnergyLedger;
+pub use integrator::{RunSummary, SetupError, Simulation, StopReason};
+pub use kernel::{Kernel, KernelKind};
+pub use material::LinearElastic;

@@ -1,0 +1,80 @@
+//! Reference-configuration data, computed once per run (total-Lagrangian): per-pair kernel values and
+//! gradients, and the corrected-gradient shape matrices B_i = K_i^-1. Recomputed only for a particle
+//! whose bonds change. Does not advance anything in time.
+
+use super::kernel::Kernel;
+use super::neighbours::NeighbourList;
+use super::tensor::{Mat3, Vec3, norm, scale, sub};
+use rayon::prelude::*;
+
+/// One directed reference pair (i, j), stored in i's row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferencePair {
+    /// Partner index j.
+    pub j: u32,
+    /// X_ij = X_j - X_i (m).
+    pub dx0: Vec3,
+    /// |X_ij| (m).
+    pub r0: f64,
+    /// W(|X_ij|) (1/m^3).
+    pub w: f64,
+    /// W'(|X_ij|) / |X_ij| (1/m^5); the uncorrected gradient is g_ij = (W'/R) X_ij = -grad_i W_ij.
+    pub dw_over_r: f64,
+}
+
+impl ReferencePair {
+    /// The uncorrected reference kernel gradient g_ij (1/m^4).
+    pub fn gradient(&self) -> Vec3 {
+        scale(self.dw_over_r, self.dx0)
+    }
+}
+
+/// Pair data in CSR rows, one row per particle, same layout as the neighbour list.
+#[derive(Clone, Debug)]
+pub struct ReferencePairs {
+    pub offsets: Vec<usize>,
+    pub pairs: Vec<ReferencePair>,
+}
+
+impl ReferencePairs {
+    pub fn build(position: &[Vec3], neighbours: &NeighbourList, kernel: &Kernel) -> ReferencePairs {
+        let pairs = (0..position.len())
+            .into_par_iter()
+            .flat_map_iter(|i| {
+                neighbours.of(i).iter().map(move |&j| {
+                    let dx0 = sub(position[j as usize], position[i]);
+                    let r0 = norm(dx0);
+                    let (w, dw) = kernel.value_and_derivative(r0);
+                    ReferencePair { j, dx0, r0, w, dw_over_r: dw / r0 }
+                })
+            })
+            .collect();
+        ReferencePairs { offsets: neighbours.offsets.clone(), pairs }
+    }
+
+    pub fn of(&self, i: usize) -> &[ReferencePair] {
+        &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    }
+}
+
+/// K_i = -Σ_j V_j g_ij ⊗ X_ij: the moment matrix whose inverse corrects the kernel gradient so that
+/// the deformation gradient is exact for affine motion whatever the volumes V_j.
+pub fn shape_matrix(pairs: &[ReferencePair], volume: &[f64]) -> Mat3 {
+    let mut k = Mat3::ZERO;
+    for p in pairs {
+        k += Mat3::outer(p.gradient(), p.dx0) * (-volume[p.j as usize]);
+    }
+    k
+}
+
+/// B_i for every particle: K_i^-1 with correction, I without. Fails with the first particle whose
+/// neighbourhood is degenerate (K_i singular: all partners in a plane or none at all).
+pub fn shape_inverses(pairs: &ReferencePairs, volume: &[f64], correction: bool) -> Result<Vec<Mat3>, usize> {
+    let n = volume.len();
+    if !correction {
+        return Ok(vec![Mat3::IDENTITY; n]);
+    }
+    let inverses: Vec<Option<Mat3>> =
+        (0..n).into_par_iter().map(|i| shape_matrix(pairs.of(i), volume).inverse()).collect();
+    inverses.into_iter().enumerate().map(|(i, b)| b.ok_or(i)).collect()
+}

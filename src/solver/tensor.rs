@@ -1,0 +1,237 @@
+//! Small fixed-size vectors and 3x3 matrices for the per-particle and per-pair algebra.
+//! Plain arrays, no SIMD tricks: every operation has one fixed evaluation order, which keeps runs
+//! bit-reproducible. Does not know about particles.
+
+use std::ops::{Add, AddAssign, Mul, Neg, Sub};
+
+/// A 3-vector (components x, y, z).
+pub type Vec3 = [f64; 3];
+
+pub fn add(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+pub fn sub(a: Vec3, b: Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+pub fn scale(s: f64, a: Vec3) -> Vec3 {
+    [s * a[0], s * a[1], s * a[2]]
+}
+
+pub fn dot(a: Vec3, b: Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+pub fn norm(a: Vec3) -> f64 {
+    dot(a, a).sqrt()
+}
+
+pub fn add_assign(a: &mut Vec3, b: Vec3) {
+    a[0] += b[0];
+    a[1] += b[1];
+    a[2] += b[2];
+}
+
+/// A 3x3 matrix, row-major: `m.0[row][col]`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Mat3(pub [[f64; 3]; 3]);
+
+impl Mat3 {
+    pub const ZERO: Mat3 = Mat3([[0.0; 3]; 3]);
+    pub const IDENTITY: Mat3 = Mat3([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+
+    /// The dyadic product a ⊗ b, (a ⊗ b)_kl = a_k b_l.
+    pub fn outer(a: Vec3, b: Vec3) -> Mat3 {
+        let mut m = [[0.0; 3]; 3];
+        for (k, row) in m.iter_mut().enumerate() {
+            for (l, v) in row.iter_mut().enumerate() {
+                *v = a[k] * b[l];
+            }
+        }
+        Mat3(m)
+    }
+
+    pub fn diagonal(d: f64) -> Mat3 {
+        Mat3([[d, 0.0, 0.0], [0.0, d, 0.0], [0.0, 0.0, d]])
+    }
+
+    pub fn transpose(&self) -> Mat3 {
+        let a = &self.0;
+        Mat3([[a[0][0], a[1][0], a[2][0]], [a[0][1], a[1][1], a[2][1]], [a[0][2], a[1][2], a[2][2]]])
+    }
+
+    pub fn trace(&self) -> f64 {
+        self.0[0][0] + self.0[1][1] + self.0[2][2]
+    }
+
+    pub fn determinant(&self) -> f64 {
+        let a = &self.0;
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    }
+
+    /// The inverse by the adjugate, or `None` when the matrix is singular to working precision
+    /// (|det| below 1e-14 of the product of the row norms).
+    pub fn inverse(&self) -> Option<Mat3> {
+        let a = &self.0;
+        let det = self.determinant();
+        let row_scale: f64 = a.iter().map(|r| norm(*r)).product();
+        if !det.is_finite() || det.abs() <= 1e-14 * row_scale {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let cofactor = |r0: usize, r1: usize, c0: usize, c1: usize| a[r0][c0] * a[r1][c1] - a[r0][c1] * a[r1][c0];
+        Some(Mat3([
+            [cofactor(1, 2, 1, 2) * inv_det, -cofactor(0, 2, 1, 2) * inv_det, cofactor(0, 1, 1, 2) * inv_det],
+            [-cofactor(1, 2, 0, 2) * inv_det, cofactor(0, 2, 0, 2) * inv_det, -cofactor(0, 1, 0, 2) * inv_det],
+            [cofactor(1, 2, 0, 1) * inv_det, -cofactor(0, 2, 0, 1) * inv_det, cofactor(0, 1, 0, 1) * inv_det],
+        ]))
+    }
+
+    pub fn mul_vec(&self, v: Vec3) -> Vec3 {
+        let a = &self.0;
+        [
+            a[0][0] * v[0] + a[0][1] * v[1] + a[0][2] * v[2],
+            a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
+            a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
+        ]
+    }
+
+    pub fn matmul(&self, b: &Mat3) -> Mat3 {
+        let (a, b) = (&self.0, &b.0);
+        let mut m = [[0.0; 3]; 3];
+        for (k, row) in m.iter_mut().enumerate() {
+            for (l, v) in row.iter_mut().enumerate() {
+                *v = a[k][0] * b[0][l] + a[k][1] * b[1][l] + a[k][2] * b[2][l];
+            }
+        }
+        Mat3(m)
+    }
+
+    /// The double contraction A : B = Σ A_kl B_kl.
+    pub fn contract(&self, b: &Mat3) -> f64 {
+        let mut s = 0.0;
+        for k in 0..3 {
+            for l in 0..3 {
+                s += self.0[k][l] * b.0[k][l];
+            }
+        }
+        s
+    }
+
+    pub fn symmetric_part(&self) -> Mat3 {
+        let t = self.transpose();
+        (*self + t) * 0.5
+    }
+
+    /// The deviator A - tr(A)/3 I.
+    pub fn deviator(&self) -> Mat3 {
+        *self - Mat3::diagonal(self.trace() / 3.0)
+    }
+
+    /// The Frobenius norm sqrt(A : A).
+    pub fn norm(&self) -> f64 {
+        self.contract(self).sqrt()
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.0.iter().flatten().all(|v| v.is_finite())
+    }
+
+    /// Polar decomposition F = R U with R a proper rotation and U symmetric positive definite.
+    /// Newton's iteration R <- (R + R^-T)/2 (Higham 1986), which converges quadratically from F for
+    /// det F > 0. Returns `None` for det F <= 0 or when 30 iterations do not converge.
+    pub fn polar_decomposition(&self) -> Option<(Mat3, Mat3)> {
+        if self.determinant() <= 0.0 || !self.is_finite() {
+            return None;
+        }
+        let mut r = *self;
+        for _ in 0..30 {
+            let inv_t = r.inverse()?.transpose();
+            let next = (r + inv_t) * 0.5;
+            let change = (next - r).norm();
+            r = next;
+            // 1e-15 relative to |R| = sqrt(3): round-off level, reached in 3-6 iterations for
+            // stretches within the det F bounds of the solver.
+            if change <= 1e-15 {
+                let u = r.transpose().matmul(self);
+                return Some((r, u.symmetric_part()));
+            }
+        }
+        None
+    }
+}
+
+impl Add for Mat3 {
+    type Output = Mat3;
+    fn add(self, b: Mat3) -> Mat3 {
+        let mut m = self.0;
+        for (row, brow) in m.iter_mut().zip(b.0.iter()) {
+            for (v, bv) in row.iter_mut().zip(brow.iter()) {
+                *v += bv;
+            }
+        }
+        Mat3(m)
+    }
+}
+
+impl AddAssign for Mat3 {
+    fn add_assign(&mut self, b: Mat3) {
+        *self = *self + b;
+    }
+}
+
+impl Sub for Mat3 {
+    type Output = Mat3;
+    fn sub(self, b: Mat3) -> Mat3 {
+        self + (-b)
+    }
+}
+
+impl Neg for Mat3 {
+    type Output = Mat3;
+    fn neg(self) -> Mat3 {
+        self * -1.0
+    }
+}
+
+impl Mul<f64> for Mat3 {
+    type Output = Mat3;
+    fn mul(self, s: f64) -> Mat3 {
+        let mut m = self.0;
+        for v in m.iter_mut().flatten() {
+            *v *= s;
+        }
+        Mat3(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inverse_times_matrix_is_identity() {
+        let a = Mat3([[2.0, 0.3, -0.1], [0.2, 1.5, 0.4], [-0.3, 0.1, 1.1]]);
+        let i = a.matmul(&a.inverse().unwrap());
+        // 1e-14: a handful of round-offs on entries of order 1.
+        assert!((i - Mat3::IDENTITY).norm() < 1e-14);
+        assert!(Mat3::ZERO.inverse().is_none());
+    }
+
+    #[test]
+    fn polar_decomposition_recovers_rotation_and_stretch() {
+        let angle: f64 = 0.7;
+        let (s, c) = angle.sin_cos();
+        let rot = Mat3([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]);
+        let stretch = Mat3([[1.3, 0.1, 0.0], [0.1, 0.8, 0.05], [0.0, 0.05, 1.1]]);
+        let f = rot.matmul(&stretch);
+        let (r, u) = f.polar_decomposition().unwrap();
+        // 1e-12: Newton's iteration stops at round-off; entries are of order 1.
+        assert!((r - rot).norm() < 1e-12);
+        assert!((u - stretch).norm() < 1e-12);
+        assert!((r.determinant() - 1.0).abs() < 1e-12);
+        assert!(Mat3::diagonal(-1.0).polar_decomposition().is_none());
+    }
+}

@@ -1,0 +1,45 @@
+//! The `simulate` command end to end: files written, exit codes 0 and 2.
+
+use crate::support::repo_path;
+use std::process::Command;
+
+fn heterosph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_heterosph"))
+}
+
+#[test]
+fn simulate_writes_result_and_history() {
+    let out = std::env::temp_dir().join(format!("heterosph-cli-{}", std::process::id()));
+    let status = heterosph()
+        .args(["simulate", "--threads", "2", "--out"])
+        .arg(&out)
+        .arg(repo_path("campaigns/scenes/confined-wave.toml"))
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(0));
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(result["stop_reason"]["kind"], "end_time");
+    assert_eq!(result["threads"], 2);
+    assert_eq!(result["discretisation"]["particles"], 3200);
+    assert!(result["steps"].as_u64().unwrap() > 100);
+    assert!(result["energy"]["kinetic_j"].as_f64().unwrap() > 0.0);
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = history.lines();
+    assert!(lines.next().unwrap().starts_with("time_s,step,dt_s,kinetic_energy_j"));
+    // One row per microsecond of the 40 us run, plus t = 0.
+    assert!(lines.count() >= 41);
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn bad_scene_exits_with_code_2_and_names_the_file() {
+    let bad = repo_path("tests/fixtures/bad/kappa-out-of-range.toml");
+    let output = heterosph().arg("simulate").arg(&bad).output().unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("kappa-out-of-range.toml") && stderr.contains("[numerics] kappa = 3.0"), "{stderr}");
+    let missing = heterosph().args(["simulate", "no/such/scene.toml"]).output().unwrap();
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/scene.toml"));
+}

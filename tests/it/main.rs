@@ -1,0 +1,10 @@
+//! The integration tests, in one binary (each extra test binary would link everything again).
+
+mod cli;
+mod determinism;
+mod elastic;
+mod kernel;
+mod neighbours;
+mod patch;
+mod scene_files;
+mod support;

@@ -1,0 +1,77 @@
+//! Patch tests: the corrected deformation gradient and its rate are exact for affine fields whatever
+//! the particle volumes (PHYSICS.md §1.3), which the paper's weight heterogeneity relies on.
+
+use heterosph::solver::kernel::{Kernel, KernelKind};
+use heterosph::solver::kinematics::deformation_gradient;
+use heterosph::solver::neighbours::NeighbourList;
+use heterosph::solver::reference::{ReferencePairs, shape_inverses};
+use heterosph::solver::tensor::{Mat3, Vec3, add};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+#[test]
+fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
+    let spacing = 0.005;
+    let mut reference = Vec::new();
+    for k in 0..10 {
+        for j in 0..10 {
+            for i in 0..10 {
+                reference.push([i, j, k].map(|c| (c as f64 + 0.5) * spacing));
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    // Volumes oscillated by up to ±90 %, as the paper's strongest mass oscillation.
+    let volume: Vec<f64> =
+        reference.iter().map(|_| spacing.powi(3) * (1.0 + 0.9 * (2.0 * rng.random::<f64>() - 1.0))).collect();
+    let a = Mat3([[0.02, -0.05, 0.01], [0.03, -0.01, 0.04], [-0.02, 0.06, 0.015]]);
+    let rate = Mat3([[120.0, -30.0, 5.0], [10.0, -80.0, 45.0], [-60.0, 25.0, 15.0]]);
+    let translation: Vec3 = [1e-4, -2e-4, 3e-4];
+    let position: Vec<Vec3> = reference.iter().map(|&x| add(add(x, a.mul_vec(x)), translation)).collect();
+    let velocity: Vec<Vec3> = reference.iter().map(|&x| add(rate.mul_vec(x), [3.0, 1.0, -2.0])).collect();
+
+    for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+        let kernel = Kernel::new(kind, 1.2 * spacing);
+        let neighbours = NeighbourList::build(&reference, kernel.support());
+        let pairs = ReferencePairs::build(&reference, &neighbours, &kernel);
+        let b = shape_inverses(&pairs, &volume, true).unwrap();
+        let mut worst = (0.0f64, 0.0f64);
+        for i in 0..reference.len() {
+            let (f, f_rate) = deformation_gradient(i, pairs.of(i), &volume, &position, &velocity, &b[i]);
+            worst.0 = worst.0.max((f - (Mat3::IDENTITY + a)).norm());
+            worst.1 = worst.1.max((f_rate - rate).norm() / rate.norm());
+        }
+        // 1e-12 (the bound): the sums cancel to round-off, ~1e-14 here, corners included.
+        assert!(worst.0 < 1e-12, "{kind:?}: |F - (I + A)| = {:e}", worst.0);
+        assert!(worst.1 < 1e-12, "{kind:?}: |Fdot - L| / |L| = {:e}", worst.1);
+    }
+}
+
+#[test]
+fn uncorrected_gradient_is_exact_only_in_the_uniform_interior() {
+    // Without the correction, F is exact only where the neighbourhood is complete and the volumes
+    // equal those of the lattice; this pins that the switch really turns the correction off.
+    let spacing = 1.0;
+    let mut reference = Vec::new();
+    for k in 0..9 {
+        for j in 0..9 {
+            for i in 0..9 {
+                reference.push([i, j, k].map(|c| c as f64 * spacing));
+            }
+        }
+    }
+    let volume = vec![1.0; reference.len()];
+    let a = Mat3([[0.01, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]);
+    let position: Vec<Vec3> = reference.iter().map(|&x| add(x, a.mul_vec(x))).collect();
+    let kernel = Kernel::new(KernelKind::CubicSpline, 1.2 * spacing);
+    let pairs = ReferencePairs::build(&reference, &NeighbourList::build(&reference, kernel.support()), &kernel);
+    let b = shape_inverses(&pairs, &volume, false).unwrap();
+    let zero = vec![[0.0; 3]; reference.len()];
+    let centre = 4 * 81 + 4 * 9 + 4;
+    let (f_centre, _) = deformation_gradient(centre, pairs.of(centre), &volume, &position, &zero, &b[centre]);
+    let (f_corner, _) = deformation_gradient(0, pairs.of(0), &volume, &position, &zero, &b[0]);
+    // In the interior the lattice sum Σ V (-W'/R) X X is I to the kernel's discretisation error (~1 %).
+    assert!((f_centre - (Mat3::IDENTITY + a)).norm() < 0.02 * a.norm());
+    // At a corner a third of the neighbourhood is missing: the uncorrected F is far off.
+    assert!((f_corner - (Mat3::IDENTITY + a)).norm() > 0.3 * a.norm());
+}
