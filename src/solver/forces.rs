@@ -50,11 +50,16 @@ pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) ->
     let (xi, vi) = (input.position[i], input.velocity[i]);
     let (mi, voli) = (input.mass[i], input.volume[i]);
     let (fi, pki) = (input.deformation_gradient[i], input.pk1_corrected[i]);
+    let viscosity = c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0;
+    let hourglass = c.hourglass_alpha > 0.0;
     let mut out = ParticleForce::default();
     for p in pairs {
         let j = p.j as usize;
         let dx = sub(input.position[j], xi);
         let r = norm(dx);
+        // The regularised inverse distances of the LAMMPS SMD pair forms (two divisions per pair).
+        let inv_soft = 1.0 / (r + 0.1 * h);
+        let inv_direction = 1.0 / (r + 0.01 * h);
         let vol_ij = voli * input.volume[j];
 
         // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (PHYSICS.md §1.5).
@@ -63,12 +68,11 @@ pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) ->
         // Artificial viscosity in the LAMMPS SMD pair form, with the quadratic term made odd in the
         // approach rate so that it damps separating pairs instead of pushing them apart, and without
         // LAMMPS's clamp of the approach rate to 1 % of c0.
-        if c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0 {
+        if viscosity {
             let dv = sub(input.velocity[j], vi);
-            let approach = dot(dx, dv) / (r + 0.1 * h);
-            let mu = h * approach / (r + 0.1 * h);
+            let mu = h * dot(dx, dv) * inv_soft * inv_soft;
             let pi = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
-            let visc = scale(mi * input.mass[j] * pi * p.dw_over_r * p.r0 / (r + 0.01 * h), dx);
+            let visc = scale(mi * input.mass[j] * pi * p.dw_over_r * p.r0 * inv_direction, dx);
             add_assign(&mut out.viscous, visc);
             add_assign(&mut pair, visc);
         }
@@ -76,13 +80,12 @@ pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) ->
         // Hourglass control, elastic branch (Ganzenmüller, CMAME 286 (2015) 87): the error of the
         // separation predicted by the mean F, projected on the pair, pushed back by a spring of
         // stiffness alpha E. The projected error is capped at 10 % of the pair distance.
-        if c.hourglass_alpha > 0.0 {
+        if hourglass {
             let predicted = ((fi + input.deformation_gradient[j]) * 0.5).mul_vec(p.dx0);
             let gamma = sub(predicted, dx);
-            let projected = (dot(gamma, dx) / (r + 0.1 * h)).clamp(-0.1 * r, 0.1 * r);
-            let magnitude =
-                -c.hourglass_alpha * c.youngs_modulus * vol_ij * p.w * 0.5 * projected / (p.r0 * p.r0 + 0.01 * h * h);
-            let hg = scale(magnitude / (r + 0.01 * h), dx);
+            let projected = (dot(gamma, dx) * inv_soft).clamp(-0.1 * r, 0.1 * r);
+            let magnitude = -c.hourglass_alpha * c.youngs_modulus * vol_ij * p.hourglass_weight * 0.5 * projected;
+            let hg = scale(magnitude * inv_direction, dx);
             add_assign(&mut out.hourglass, hg);
             add_assign(&mut pair, hg);
         }

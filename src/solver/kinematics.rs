@@ -4,7 +4,7 @@
 
 use super::material::LinearElastic;
 use super::reference::ReferencePair;
-use super::tensor::{Mat3, Vec3, sub};
+use super::tensor::{Mat3, Vec3, scale};
 
 /// F_i = I + [-Σ_j V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j V_j (v_j - v_i) ⊗ g_ij] B_i
 /// (PHYSICS.md §1.3). Both are exact for affine fields whatever the positive volumes V_j.
@@ -17,18 +17,25 @@ pub fn deformation_gradient(
     shape_inverse: &Mat3,
 ) -> (Mat3, Mat3) {
     let (xi, vi) = (position[i], velocity[i]);
-    let mut displacement_sum = Mat3::ZERO;
-    let mut velocity_sum = Mat3::ZERO;
+    // Σ_j V_j (u_j - u_i) ⊗ g_ij and Σ_j V_j (v_j - v_i) ⊗ g_ij, accumulated with the sign folded
+    // into the weight; written out so that the loop compiles to straight multiply-adds.
+    let mut du_g = [[0.0; 3]; 3];
+    let mut dv_g = [[0.0; 3]; 3];
     for p in pairs {
         let j = p.j as usize;
-        let g = p.gradient();
-        let vol = -volume[j];
+        let weighted = scale(-volume[j] * p.dw_over_r, p.dx0);
+        let (xj, vj) = (position[j], velocity[j]);
         // u_j - u_i = (x_j - x_i) - X_ij
-        let du = sub(sub(position[j], xi), p.dx0);
-        displacement_sum += Mat3::outer(du, g) * vol;
-        velocity_sum += Mat3::outer(sub(velocity[j], vi), g) * vol;
+        let du = [xj[0] - xi[0] - p.dx0[0], xj[1] - xi[1] - p.dx0[1], xj[2] - xi[2] - p.dx0[2]];
+        let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
+        for k in 0..3 {
+            for l in 0..3 {
+                du_g[k][l] += du[k] * weighted[l];
+                dv_g[k][l] += dv[k] * weighted[l];
+            }
+        }
     }
-    (Mat3::IDENTITY + displacement_sum.matmul(shape_inverse), velocity_sum.matmul(shape_inverse))
+    (Mat3::IDENTITY + Mat3(du_g).matmul(shape_inverse), Mat3(dv_g).matmul(shape_inverse))
 }
 
 /// The state a particle carries from step to step and what pass 1 derives from it.

@@ -20,6 +20,8 @@ pub struct ReferencePair {
     pub w: f64,
     /// W'(|X_ij|) / |X_ij| (1/m^5); the uncorrected gradient is g_ij = (W'/R) X_ij = -grad_i W_ij.
     pub dw_over_r: f64,
+    /// W / (R^2 + 0.01 H^2) (1/m^5), the hourglass spring's reference weight.
+    pub hourglass_weight: f64,
 }
 
 impl ReferencePair {
@@ -38,6 +40,7 @@ pub struct ReferencePairs {
 
 impl ReferencePairs {
     pub fn build(position: &[Vec3], neighbours: &NeighbourList, kernel: &Kernel) -> ReferencePairs {
+        let support = kernel.support();
         let pairs = (0..position.len())
             .into_par_iter()
             .flat_map_iter(|i| {
@@ -45,7 +48,8 @@ impl ReferencePairs {
                     let dx0 = sub(position[j as usize], position[i]);
                     let r0 = norm(dx0);
                     let (w, dw) = kernel.value_and_derivative(r0);
-                    ReferencePair { j, dx0, r0, w, dw_over_r: dw / r0 }
+                    let hourglass_weight = w / (r0 * r0 + 0.01 * support * support);
+                    ReferencePair { j, dx0, r0, w, dw_over_r: dw / r0, hourglass_weight }
                 })
             })
             .collect();
@@ -57,14 +61,21 @@ impl ReferencePairs {
     }
 }
 
-/// K_i = -Σ_j V_j g_ij ⊗ X_ij: the moment matrix whose inverse corrects the kernel gradient so that
-/// the deformation gradient is exact for affine motion whatever the volumes V_j.
+/// K_i = -Σ_j V_j X_ij ⊗ g_ij: the moment matrix whose inverse corrects the kernel gradient so that
+/// the deformation gradient is exact for affine motion whatever the volumes V_j (and whatever
+/// rounding the stored g_ij carries, since F uses the same g_ij). Accumulated in the same order and
+/// form as `kinematics::deformation_gradient`.
 pub fn shape_matrix(pairs: &[ReferencePair], volume: &[f64]) -> Mat3 {
-    let mut k = Mat3::ZERO;
+    let mut k = [[0.0; 3]; 3];
     for p in pairs {
-        k += Mat3::outer(p.gradient(), p.dx0) * (-volume[p.j as usize]);
+        let weighted = scale(-volume[p.j as usize] * p.dw_over_r, p.dx0);
+        for (row, x) in k.iter_mut().zip(p.dx0) {
+            for (v, g) in row.iter_mut().zip(weighted) {
+                *v += x * g;
+            }
+        }
     }
-    k
+    Mat3(k)
 }
 
 /// B_i for every particle: K_i^-1 with correction, I without. Fails with the first particle whose

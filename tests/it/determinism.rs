@@ -61,5 +61,5 @@ fn one_and_two_threads_give_identical_states() {
 
 #[test]
 fn golden_hash_of_a_small_run() {
-    assert_eq!(small_run(2), 16352753326183464972, "re-mint only on purpose");
+    assert_eq!(small_run(2), 10625443085356535565, "re-mint only on purpose");
 }

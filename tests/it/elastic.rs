@@ -1,7 +1,7 @@
 //! Elastic dynamics against analytic answers: the laterally confined 1-D wave, energy conservation
 //! without viscosity, and momentum conservation of a free body with random weights.
 
-use crate::support::{PAPER_CONCRETE, randomise_weights, random_velocities, repo_path, scene};
+use crate::support::{PAPER_CONCRETE, random_velocities, randomise_weights, repo_path, scene};
 use heterosph::scene::Scene;
 use heterosph::solver::{Simulation, StopReason};
 
@@ -119,7 +119,8 @@ fn free_body_with_random_weights_conserves_linear_momentum() {
     random_velocities(&mut setup, 2.0, 4);
     let mut sim = Simulation::new(setup).unwrap();
     let p0 = sim.momentum();
-    let scale: f64 = sim.mass().iter().zip(sim.velocity()).map(|(m, v)| m * v.iter().map(|c| c.abs()).sum::<f64>()).sum();
+    let scale: f64 =
+        sim.mass().iter().zip(sim.velocity()).map(|(m, v)| m * v.iter().map(|c| c.abs()).sum::<f64>()).sum();
     for _ in 0..300 {
         sim.step().unwrap();
     }

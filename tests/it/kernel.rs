@@ -19,7 +19,8 @@ fn radial_integral(kernel: &Kernel) -> f64 {
         .windows(2)
         .map(|w| {
             let step = (w[1] - w[0]) / intervals as f64;
-            let inner: f64 = (1..intervals).map(|k| f(w[0] + k as f64 * step) * if k % 2 == 1 { 4.0 } else { 2.0 }).sum();
+            let inner: f64 =
+                (1..intervals).map(|k| f(w[0] + k as f64 * step) * if k % 2 == 1 { 4.0 } else { 2.0 }).sum();
             step / 3.0 * (f(w[0]) + inner + f(w[1]))
         })
         .sum()
@@ -63,13 +64,13 @@ fn kernel_derivative_matches_central_difference() {
         for h in SMOOTHING_LENGTHS {
             let kernel = Kernel::new(kind, h);
             let support = kernel.support();
-            let peak = (0..1000)
-                .map(|k| kernel.value_and_derivative(support * k as f64 / 1000.0).1.abs())
-                .fold(0.0, f64::max);
+            let peak =
+                (0..1000).map(|k| kernel.value_and_derivative(support * k as f64 / 1000.0).1.abs()).fold(0.0, f64::max);
             let eps = 1e-6 * support;
             for k in 1..200 {
                 let r = support * k as f64 / 200.0;
-                let fd = (kernel.value_and_derivative(r + eps).0 - kernel.value_and_derivative(r - eps).0) / (2.0 * eps);
+                let fd =
+                    (kernel.value_and_derivative(r + eps).0 - kernel.value_and_derivative(r - eps).0) / (2.0 * eps);
                 let dw = kernel.value_and_derivative(r).1;
                 // Truncation error eps^2 W''' / 6 ~ 1e-13 and round-off 1e-16 W / eps ~ 1e-10 of the
                 // peak slope; 1e-7 leaves room for both and still catches a wrong factor or sign.

@@ -33,7 +33,11 @@ fn cell_grid_equals_naive_search_on_a_lattice() {
     let points = lattice([12, 9, 7], 0.005);
     for kappa in [0.75, 1.2, 1.5, 2.0] {
         let support = 2.0 * kappa * 0.005;
-        assert_eq!(NeighbourList::build(&points, support), NeighbourList::build_naive(&points, support), "kappa {kappa}");
+        assert_eq!(
+            NeighbourList::build(&points, support),
+            NeighbourList::build_naive(&points, support),
+            "kappa {kappa}"
+        );
     }
 }
 
