@@ -24,7 +24,7 @@ fn cell_grid_equals_naive_search_on_random_points() {
     for support in [0.01, 0.037, 0.2] {
         let fast = NeighbourList::build(&points, support);
         assert_eq!(fast, NeighbourList::build_naive(&points, support), "support {support}");
-        assert!(fast.partners.len() > 0);
+        assert!(!fast.partners.is_empty());
     }
 }
 

@@ -36,8 +36,8 @@ fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
         let pairs = ReferencePairs::build(&reference, &neighbours, &kernel);
         let b = shape_inverses(&pairs, &volume, true).unwrap();
         let mut worst = (0.0f64, 0.0f64);
-        for i in 0..reference.len() {
-            let (f, f_rate) = deformation_gradient(i, pairs.of(i), &volume, &position, &velocity, &b[i]);
+        for (i, b_i) in b.iter().enumerate() {
+            let (f, f_rate) = deformation_gradient(i, pairs.of(i), &volume, &position, &velocity, b_i);
             worst.0 = worst.0.max((f - (Mat3::IDENTITY + a)).norm());
             worst.1 = worst.1.max((f_rate - rate).norm() / rate.norm());
         }
