@@ -28,6 +28,8 @@ struct ResultFile<'a> {
     scene_name: &'a str,
     scene_path: String,
     scene: &'a crate::scene::file::SceneFile,
+    /// Neighbour search, reference pair data and shape matrices (s).
+    setup_wall_time_s: f64,
     #[serde(flatten)]
     summary: &'a RunSummary,
 }
@@ -42,9 +44,10 @@ pub fn run(args: Args) -> Result<Outcome> {
     let setup = scene.setup();
     let particles = setup.body.position.len();
     eprintln!("{}: {particles} particles, end time {:e} s", scene.name, scene.numerics.end_time);
-    let summary = crate::run::with_threads(args.threads, || -> Result<RunSummary> {
+    let (setup_wall_time_s, summary) = crate::run::with_threads(args.threads, || -> Result<(f64, RunSummary)> {
+        let started = std::time::Instant::now();
         let sim = Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
-        Ok(sim.run())
+        Ok((started.elapsed().as_secs_f64(), sim.run()))
     })??;
     let result = ResultFile {
         tool: "heterosph",
@@ -52,17 +55,20 @@ pub fn run(args: Args) -> Result<Outcome> {
         scene_name: &scene.name,
         scene_path: args.scene.display().to_string(),
         scene: &scene.file,
+        setup_wall_time_s,
         summary: &summary,
     };
     write_atomically(&out.join("history.csv"), history_csv(&summary).as_bytes())?;
     let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
     write_atomically(&out.join("result.json"), json.as_bytes())?;
     eprintln!(
-        "{}: {} steps to t = {:.3e} s in {:.2} s ({:.3e} particle-steps/s on {} threads); max energy error {:.3} %; stop: {:?}",
+        "{}: setup {:.2} s; {} steps to t = {:.3e} s in {:.2} s ({:.1} ms/step, {:.3e} particle-steps/s on {} threads); max energy error {:.3} %; stop: {:?}",
         scene.name,
+        setup_wall_time_s,
         summary.steps,
         summary.simulated_time_s,
         summary.wall_time_s,
+        1e3 * summary.wall_time_s / summary.steps.max(1) as f64,
         summary.particle_steps_per_s,
         summary.threads,
         100.0 * summary.max_relative_energy_error,
