@@ -46,12 +46,14 @@ fn confined_wave_travels_at_the_p_wave_speed_with_the_acoustic_amplitude() {
     let (t1, x1, _) = &fronts[0];
     let (t2, x2, stress) = &fronts[1];
     let speed = (x2 - x1) / (t2 - t1);
+    println!("front speed {speed:.1} m/s (c_p {c_p:.1} m/s)");
     // 2 % (the bound): the consistent gradient has no long-wave dispersion; what remains is
     // the smearing of the front by the viscosity, which moves both fronts alike.
     assert!((speed - c_p).abs() < 0.02 * c_p, "front speed {speed} m/s vs c_p {c_p} m/s");
     // The plateau: 20 mm behind the front to 20 mm from the piston, clear of both transients.
     let (from, to) = ((0.02 / spacing) as usize, ((x2 - 0.02) / spacing) as usize);
     let plateau = -stress[from..to].iter().sum::<f64>() / (to - from) as f64;
+    println!("plateau stress {plateau:.4e} Pa (rho c_p v0 {amplitude:.4e} Pa)");
     // 5 % (the bound) on the mean over the plateau; the viscous ringing behind the front is
     // a few % peak to peak and averages out.
     assert!((plateau - amplitude).abs() < 0.05 * amplitude, "plateau {plateau} Pa vs rho c v0 {amplitude} Pa");
@@ -84,6 +86,12 @@ fn elastic_vibration_without_viscosity_conserves_energy() {
     assert_eq!(summary.stop_reason, StopReason::EndTime);
     assert!(summary.steps >= 2000, "{} steps", summary.steps);
     let e0 = summary.energy.initial_j;
+    println!(
+        "{} steps, max energy error {:.3e}, hourglass {:.3e} of E0",
+        summary.steps,
+        summary.max_relative_energy_error,
+        summary.energy.hourglass_j / e0
+    );
     let peak_internal = summary.history.iter().map(|s| s.energy.internal_j).fold(0.0, f64::max);
     // The test means something only if most of the energy really went through the strain.
     assert!(peak_internal > 0.3 * e0, "peak strain energy {peak_internal} J of {e0} J");
@@ -125,6 +133,7 @@ fn free_body_with_random_weights_conserves_linear_momentum() {
         sim.step().unwrap();
     }
     let p = sim.momentum();
+    println!("momentum drift {:?} of scale {scale:e}", [0, 1, 2].map(|a| p[a] - p0[a]));
     for a in 0..3 {
         // Pair forces are exactly antisymmetric; what remains is the round-off of summing them in
         // different orders (~1e-16 per term over 300 steps and 512 particles), far below 1e-12.
