@@ -82,29 +82,30 @@ pub fn run(args: Args) -> Result<Outcome> {
 }
 
 fn history_csv(summary: &RunSummary) -> String {
+    let with_projectile = summary.history.first().is_some_and(|s| s.projectile.is_some());
     let mut csv = String::from(
-        "time_s,step,dt_s,kinetic_energy_j,internal_energy_j,viscous_energy_j,hourglass_energy_j,\
-         boundary_work_j,energy_error_j,momentum_x_kg_m_s,momentum_y_kg_m_s,momentum_z_kg_m_s,max_speed_m_s\n",
+        "time_s,step,dt_s,kinetic_energy_j,projectile_kinetic_energy_j,internal_energy_j,viscous_energy_j,\
+         hourglass_energy_j,contact_energy_j,boundary_work_j,energy_error_j,momentum_x_kg_m_s,momentum_y_kg_m_s,\
+         momentum_z_kg_m_s,max_speed_m_s",
     );
+    if with_projectile {
+        csv += ",projectile_tip_x_m,projectile_tip_y_m,projectile_tip_z_m,projectile_velocity_x_m_s,\
+                 projectile_velocity_y_m_s,projectile_velocity_z_m_s,contact_force_x_n,contact_force_y_n,contact_force_z_n";
+    }
+    csv.push('\n');
     for s in &summary.history {
         let e = &s.energy;
-        let p = s.momentum_kg_m_s;
-        csv += &format!(
-            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-            s.time_s,
-            s.step,
-            s.dt_s,
-            e.kinetic_j,
-            e.internal_j,
-            e.viscous_j,
-            e.hourglass_j,
-            e.boundary_work_j,
-            e.balance_error_j(),
-            p[0],
-            p[1],
-            p[2],
-            s.max_speed_m_s
-        );
+        let mut row = vec![s.time_s, s.step as f64, s.dt_s, e.kinetic_j, e.projectile_kinetic_j, e.internal_j];
+        row.extend([e.viscous_j, e.hourglass_j, e.contact_j, e.boundary_work_j, e.balance_error_j()]);
+        row.extend(s.momentum_kg_m_s);
+        row.push(s.max_speed_m_s);
+        if let Some(p) = &s.projectile {
+            row.extend(p.tip_m.iter().chain(&p.velocity_m_s).chain(&p.contact_force_n));
+        }
+        let cells: Vec<String> =
+            row.iter().enumerate().map(|(k, v)| if k == 1 { s.step.to_string() } else { format!("{v:e}") }).collect();
+        csv += &cells.join(",");
+        csv.push('\n');
     }
     csv
 }

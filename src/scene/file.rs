@@ -15,6 +15,9 @@ pub struct SceneFile {
     pub initial: InitialFile,
     #[serde(default)]
     pub boundary: Vec<BoundaryFile>,
+    pub projectile: Option<super::projectile::ProjectileFile>,
+    #[serde(default)]
+    pub contact: super::projectile::ContactFile,
     pub numerics: NumericsFile,
 }
 

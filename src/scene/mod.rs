@@ -3,6 +3,7 @@
 //! Does not step time.
 
 pub mod file;
+pub mod projectile;
 
 use crate::solver::{Body, Constraint, LinearElastic, Numerics, Setup, tensor::Vec3};
 use file::{Axis, Face, SceneFile};
@@ -93,6 +94,7 @@ pub struct Scene {
     pub material: LinearElastic,
     pub initial_velocity: Vec3,
     pub boundaries: Vec<BoundarySet>,
+    pub projectile: Option<projectile::ProjectileSpec>,
     pub numerics: Numerics,
     /// The file as read, for the record in result files.
     pub file: SceneFile,
@@ -142,9 +144,11 @@ impl Scene {
             .map(|(k, b)| validate_boundary(k, b, &lattice))
             .collect::<Result<Vec<_>, _>>()?;
         check_boundary_conflicts(&boundaries, &lattice)?;
+        let projectile =
+            file.projectile.as_ref().map(|p| projectile::validate(p, &file.contact, &lattice)).transpose()?;
         let numerics = validate_numerics(&file.numerics)?;
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
-        Ok(Scene { name, lattice, material, initial_velocity, boundaries, numerics, file })
+        Ok(Scene { name, lattice, material, initial_velocity, boundaries, projectile, numerics, file })
     }
 
     /// The particles, weights, initial velocities and constraints the solver starts from.
@@ -165,6 +169,7 @@ impl Scene {
             },
             material: self.material,
             numerics: self.numerics,
+            projectile: self.projectile.map(|p| p.build(lattice, &self.material)),
         }
     }
 

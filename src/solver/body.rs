@@ -3,6 +3,7 @@
 
 use super::kernel::KernelKind;
 use super::material::LinearElastic;
+use super::projectile::{ContactLaw, Projectile};
 use super::tensor::Vec3;
 
 /// The particles of one deformable body, in the reference configuration.
@@ -64,4 +65,6 @@ pub struct Setup {
     pub body: Body,
     pub material: LinearElastic,
     pub numerics: Numerics,
+    /// The rigid projectile and its contact law, if the scene has one.
+    pub projectile: Option<(Projectile, ContactLaw)>,
 }

@@ -42,6 +42,8 @@ pub struct ParticleForce {
     pub viscous: Vec3,
     /// Hourglass-control part (N).
     pub hourglass: Vec3,
+    /// Contact force from the projectile (N), included in `total`.
+    pub contact: Vec3,
 }
 
 pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) -> ParticleForce {

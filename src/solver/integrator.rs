@@ -10,6 +10,7 @@ use super::kernel::Kernel;
 use super::kinematics::{MaterialPoint, deformation_gradient, update_material_point};
 use super::material::LinearElastic;
 use super::neighbours::NeighbourList;
+use super::projectile::{ContactLaw, Projectile};
 use super::reference::{ReferencePairs, shape_inverses};
 use super::tensor::{Mat3, Vec3, dot, scale, sub};
 use rayon::prelude::*;
@@ -48,8 +49,29 @@ pub struct HistorySample {
     pub energy: EnergyLedger,
     /// Σ m v (kg m/s).
     pub momentum_kg_m_s: Vec3,
-    /// max |v| (m/s).
+    /// max |v| over the particles (m/s).
     pub max_speed_m_s: f64,
+    pub projectile: Option<ProjectileSample>,
+}
+
+/// The projectile's state in a history row.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ProjectileSample {
+    pub tip_m: Vec3,
+    pub velocity_m_s: Vec3,
+    /// Total contact force on the projectile (N).
+    pub contact_force_n: Vec3,
+}
+
+/// The rigid projectile during a run.
+#[derive(Clone, Copy, Debug)]
+struct ProjectileState {
+    body: Projectile,
+    contact: ContactLaw,
+    /// V^{n+1/2} + dt/(2M) F^n, the time level of the particles' velocity estimate.
+    velocity_estimate: Vec3,
+    /// Total contact force on the projectile (N), summed in particle order.
+    force: Vec3,
 }
 
 /// Counts that describe the discretisation.
@@ -108,6 +130,8 @@ pub struct Simulation {
     boundary_force_buffer: Vec<Vec3>,
     viscous_energy: Vec<f64>,
     hourglass_energy: Vec<f64>,
+    contact_energy: Vec<f64>,
+    projectile: Option<ProjectileState>,
     boundary_work: f64,
     initial_energy: f64,
     time: f64,
@@ -117,7 +141,7 @@ pub struct Simulation {
 
 impl Simulation {
     pub fn new(setup: Setup) -> Result<Simulation, SetupError> {
-        let Setup { body, material, numerics } = setup;
+        let Setup { body, material, numerics, projectile } = setup;
         let n = body.position.len();
         if n == 0 {
             return Err(SetupError::Empty);
@@ -169,6 +193,13 @@ impl Simulation {
             boundary_force_buffer: Vec::new(),
             viscous_energy: vec![0.0; n],
             hourglass_energy: vec![0.0; n],
+            contact_energy: vec![0.0; n],
+            projectile: projectile.map(|(body, contact)| ProjectileState {
+                body,
+                contact,
+                velocity_estimate: body.velocity,
+                force: [0.0; 3],
+            }),
             boundary_work: 0.0,
             initial_energy: 0.0,
             time: 0.0,
@@ -180,7 +211,7 @@ impl Simulation {
         // Forces at t = 0 (a zero step: no stress increment, no energy).
         sim.compute_stress(0.0);
         sim.compute_forces(0.0);
-        sim.initial_energy = sim.kinetic_energy();
+        sim.initial_energy = sim.kinetic_energy() + sim.projectile_kinetic_energy();
         Ok(sim)
     }
 
@@ -228,11 +259,33 @@ impl Simulation {
         self.deformation_gradient[i]
     }
 
-    /// The CFL time step dt = C H / (c_max + |v|_max) for the current state.
+    /// The time step for the current state: the CFL limit C H / (c_max + |v|_max), with the
+    /// projectile's speed counted in |v|_max, and at most half a radian of the penalty spring's
+    /// oscillation (12 steps a period).
     pub fn stable_time_step(&self) -> f64 {
         let max_det_f = self.det_f.par_iter().copied().reduce(|| 0.0, f64::max);
-        let max_speed = self.max_speed();
-        self.numerics.dt_safety * self.constants.support / (self.material.wave_speed_at(max_det_f) + max_speed)
+        let mut max_speed = self.max_speed();
+        let mut contact_limit = f64::INFINITY;
+        if let Some(p) = &self.projectile {
+            max_speed = max_speed.max(dot(p.body.velocity, p.body.velocity).sqrt());
+            contact_limit = 0.5 / p.contact.frequency();
+        }
+        let cfl =
+            self.numerics.dt_safety * self.constants.support / (self.material.wave_speed_at(max_det_f) + max_speed);
+        cfl.min(contact_limit)
+    }
+
+    /// The projectile's tip, velocity and contact force, if the scene has one.
+    pub fn projectile(&self) -> Option<ProjectileSample> {
+        self.projectile.map(|p| ProjectileSample {
+            tip_m: p.body.tip,
+            velocity_m_s: p.body.velocity,
+            contact_force_n: p.force,
+        })
+    }
+
+    fn projectile_kinetic_energy(&self) -> f64 {
+        self.projectile.map_or(0.0, |p| 0.5 * p.body.mass * dot(p.body.velocity, p.body.velocity))
     }
 
     fn max_speed(&self) -> f64 {
@@ -260,6 +313,12 @@ impl Simulation {
                 *x = [x[0] + dt * v[0], x[1] + dt * v[1], x[2] + dt * v[2]];
             },
         );
+        if let Some(p) = &mut self.projectile {
+            let kick = scale(half / p.body.mass, p.force);
+            p.body.velocity = [0, 1, 2].map(|a| p.body.velocity[a] + kick[a]);
+            p.velocity_estimate = [0, 1, 2].map(|a| p.body.velocity[a] + kick[a]);
+            p.body.tip = [0, 1, 2].map(|a| p.body.tip[a] + dt * p.body.velocity[a]);
+        }
         // Prescribed components: velocities set, positions moved with them (the drift above used the
         // unconstrained half-step velocity, so redo it from the previous position).
         for c in &self.constraints {
@@ -282,6 +341,18 @@ impl Simulation {
             ));
         }
         self.compute_forces(dt);
+        if let Some(p) = &mut self.projectile {
+            // Newton's third law, summed in particle order so that the sum is reproducible.
+            let mut total = [0.0; 3];
+            for f in &self.force {
+                for (t, c) in total.iter_mut().zip(f.contact) {
+                    *t -= c;
+                }
+            }
+            p.force = total;
+            let kick = scale(half / p.body.mass, total);
+            p.body.velocity = [0, 1, 2].map(|a| p.body.velocity[a] + kick[a]);
+        }
         // Second half kick.
         let (force, mass) = (&self.force, &self.mass);
         self.velocity.par_iter_mut().enumerate().for_each(|(i, v)| {
@@ -333,8 +404,9 @@ impl Simulation {
             });
     }
 
-    /// Pass 2: pair forces, and the energy the viscosity and hourglass control take over the step
-    /// (trapezoidal in time over the drift dx = dt v^{n+1/2}).
+    /// Pass 2: pair forces, contact, and the energy that viscosity, hourglass control and contact
+    /// take over the step (trapezoidal in time over the drift dx = dt v^{n+1/2}, relative to the
+    /// projectile's drift for contact).
     fn compute_forces(&mut self, dt: f64) {
         let input = ForceInputs {
             constants: self.constants,
@@ -345,16 +417,30 @@ impl Simulation {
             deformation_gradient: &self.deformation_gradient,
             pk1_corrected: &self.pk1_corrected,
         };
-        let (pairs, v_half) = (&self.pairs, &self.velocity);
-        (&mut self.force, &mut self.viscous_energy, &mut self.hourglass_energy).into_par_iter().enumerate().for_each(
-            |(i, (force, e_visc, e_hg))| {
-                let new = particle_force(i, pairs.of(i), &input);
+        let contact = self.projectile.map(|p| (p, contact_box(&p)));
+        let (pairs, v_half, mass, x, v_est) =
+            (&self.pairs, &self.velocity, &self.mass, &self.position, &self.velocity_estimate);
+        (&mut self.force, &mut self.viscous_energy, &mut self.hourglass_energy, &mut self.contact_energy)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (force, e_visc, e_hg, e_contact))| {
+                let mut new = particle_force(i, pairs.of(i), &input);
+                let mut relative_drift = scale(dt, v_half[i]);
+                if let Some((p, (lower, upper))) = &contact {
+                    if (0..3).all(|a| x[i][a] >= lower[a] && x[i][a] <= upper[a]) {
+                        let surface = p.body.shape.surface_point(p.body.tip, p.body.axis, x[i]);
+                        new.contact = p.contact.force(surface, mass[i], sub(v_est[i], p.velocity_estimate));
+                        new.total = [0, 1, 2].map(|a| new.total[a] + new.contact[a]);
+                    }
+                    relative_drift = sub(relative_drift, scale(dt, p.body.velocity));
+                }
                 let dx = scale(dt, v_half[i]);
-                *e_visc -= 0.5 * dot([0, 1, 2].map(|a| force.viscous[a] + new.viscous[a]), dx);
-                *e_hg -= 0.5 * dot([0, 1, 2].map(|a| force.hourglass[a] + new.hourglass[a]), dx);
+                let mean = |old: Vec3, new: Vec3| [0, 1, 2].map(|a| 0.5 * (old[a] + new[a]));
+                *e_visc -= dot(mean(force.viscous, new.viscous), dx);
+                *e_hg -= dot(mean(force.hourglass, new.hourglass), dx);
+                *e_contact -= dot(mean(force.contact, new.contact), relative_drift);
                 *force = new;
-            },
-        );
+            });
     }
 
     pub fn kinetic_energy(&self) -> f64 {
@@ -364,6 +450,8 @@ impl Simulation {
     pub fn energy(&self) -> EnergyLedger {
         EnergyLedger {
             kinetic_j: self.kinetic_energy(),
+            projectile_kinetic_j: self.projectile_kinetic_energy(),
+            contact_j: self.contact_energy.iter().sum(),
             internal_j: self.material_point.iter().map(|p| p.internal_energy).sum(),
             viscous_j: self.viscous_energy.iter().sum(),
             hourglass_j: self.hourglass_energy.iter().sum(),
@@ -372,11 +460,17 @@ impl Simulation {
         }
     }
 
+    /// Σ m v over the particles plus M V of the projectile (kg m/s).
     pub fn momentum(&self) -> Vec3 {
         let mut p = [0.0; 3];
         for (v, m) in self.velocity.iter().zip(&self.mass) {
             for a in 0..3 {
                 p[a] += m * v[a];
+            }
+        }
+        if let Some(proj) = &self.projectile {
+            for (total, v) in p.iter_mut().zip(proj.body.velocity) {
+                *total += proj.body.mass * v;
             }
         }
         p
@@ -403,6 +497,7 @@ impl Simulation {
             energy: self.energy(),
             momentum_kg_m_s: self.momentum(),
             max_speed_m_s: self.max_speed(),
+            projectile: self.projectile(),
         }
     }
 
@@ -457,4 +552,15 @@ impl Simulation {
             history,
         }
     }
+}
+
+/// The axis-aligned box outside which no particle can touch the projectile: the tip and the rear
+/// centre, widened by the shank radius and the particles' contact radius.
+fn contact_box(p: &ProjectileState) -> (Vec3, Vec3) {
+    let shape = &p.body.shape;
+    let rear = sub(p.body.tip, scale(shape.length, p.body.axis));
+    let margin = shape.radius + p.contact.particle_radius;
+    let lower = [0, 1, 2].map(|a| p.body.tip[a].min(rear[a]) - margin);
+    let upper = [0, 1, 2].map(|a| p.body.tip[a].max(rear[a]) + margin);
+    (lower, upper)
 }

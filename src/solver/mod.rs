@@ -4,7 +4,8 @@
 //! first Piola-Kirchhoff pair forces, artificial viscosity, Ganzenmüller hourglass control and
 //! velocity-Verlet integration with an energy ledger.
 //!
-//! Not in scope here: files, campaigns, damage and contact (later issues). Known approximations:
+//! A rigid projectile (`projectile`) strikes the body through penalty contact; it translates only.
+//! Not in scope here: files, campaigns, damage (later issues). Known approximations:
 //! hypoelastic (rate) stress, so large-strain cycles are not exactly path-independent; the hourglass
 //! force is not derived from a potential, so its work is booked in the ledger rather than conserved.
 
@@ -16,6 +17,7 @@ pub mod kernel;
 pub mod kinematics;
 pub mod material;
 pub mod neighbours;
+pub mod projectile;
 pub mod reference;
 pub mod tensor;
 
@@ -24,3 +26,4 @@ pub use energy::EnergyLedger;
 pub use integrator::{RunSummary, SetupError, Simulation, StopReason};
 pub use kernel::{Kernel, KernelKind};
 pub use material::LinearElastic;
+pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};
