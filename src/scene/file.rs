@@ -42,6 +42,8 @@ pub struct MaterialFile {
     pub density_kg_m3: f64,
     pub bulk_modulus_pa: f64,
     pub shear_modulus_pa: f64,
+    /// Concrete strength, damage and EOS (`[material.concrete]`); without it the body is elastic.
+    pub concrete: Option<super::concrete::ConcreteFile>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]

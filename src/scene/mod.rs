@@ -2,10 +2,11 @@
 //! code re-checks input), and the particles, material and boundary sets built from it.
 //! Does not step time.
 
+pub mod concrete;
 pub mod file;
 pub mod projectile;
 
-use crate::solver::{Body, Constraint, LinearElastic, Numerics, Setup, tensor::Vec3};
+use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Setup, tensor::Vec3};
 use file::{Axis, Face, SceneFile};
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
@@ -91,7 +92,7 @@ pub struct BoundarySet {
 pub struct Scene {
     pub name: String,
     pub lattice: Lattice,
-    pub material: LinearElastic,
+    pub material: Material,
     pub initial_velocity: Vec3,
     pub boundaries: Vec<BoundarySet>,
     pub projectile: Option<projectile::ProjectileSpec>,
@@ -128,10 +129,14 @@ impl Scene {
                 return Err(invalid(format!("[material] {key}"), value, "must be positive and finite"));
             }
         }
-        let material = LinearElastic {
+        let elastic = LinearElastic {
             density: m.density_kg_m3,
             bulk_modulus: m.bulk_modulus_pa,
             shear_modulus: m.shear_modulus_pa,
+        };
+        let material = match &m.concrete {
+            None => Material::LinearElastic(elastic),
+            Some(c) => Material::Concrete(concrete::validate(c, &elastic)?),
         };
         let initial_velocity = file.initial.velocity_m_s;
         if initial_velocity.iter().any(|v| !v.is_finite()) {
@@ -161,7 +166,7 @@ impl Scene {
         Setup {
             body: Body {
                 position,
-                mass: vec![self.material.density * cell_volume; n],
+                mass: vec![self.material.elastic().density * cell_volume; n],
                 volume: vec![cell_volume; n],
                 velocity: vec![self.initial_velocity; n],
                 spacing: lattice.spacing,
@@ -169,7 +174,7 @@ impl Scene {
             },
             material: self.material,
             numerics: self.numerics,
-            projectile: self.projectile.map(|p| p.build(lattice, &self.material)),
+            projectile: self.projectile.map(|p| p.build(lattice, &self.material.elastic())),
         }
     }
 

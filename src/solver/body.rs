@@ -2,7 +2,7 @@
 //! material, the numerics and the prescribed velocities. Built by `scene`; the solver never reads files.
 
 use super::kernel::KernelKind;
-use super::material::LinearElastic;
+use super::material::Material;
 use super::projectile::{ContactLaw, Projectile};
 use super::tensor::Vec3;
 
@@ -63,7 +63,7 @@ pub struct Numerics {
 #[derive(Clone, Debug)]
 pub struct Setup {
     pub body: Body,
-    pub material: LinearElastic,
+    pub material: Material,
     pub numerics: Numerics,
     /// The rigid projectile and its contact law, if the scene has one.
     pub projectile: Option<(Projectile, ContactLaw)>,

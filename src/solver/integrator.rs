@@ -8,7 +8,7 @@ use super::energy::EnergyLedger;
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, particle_force};
 use super::kernel::Kernel;
 use super::kinematics::{MaterialPoint, deformation_gradient, update_material_point};
-use super::material::LinearElastic;
+use super::material::Material;
 use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
 use super::reference::{ReferencePairs, shape_inverses};
@@ -28,6 +28,10 @@ pub enum SetupError {
     Empty,
     #[error("particle {0} has a degenerate neighbourhood (singular shape matrix); raise kappa")]
     DegenerateNeighbourhood(usize),
+    #[error(
+        "particle {particle}: crack band {width_m:.4e} m exceeds the snap-back limit 2 E G_F / f_t,max^2 = {limit_m:.4e} m; refine the lattice"
+    )]
+    CrackBandTooWide { particle: usize, width_m: f64, limit_m: f64 },
 }
 
 /// Why a run stopped.
@@ -106,7 +110,7 @@ pub struct RunSummary {
 /// A body being simulated: reference data (fixed) and state (advanced by `step`).
 pub struct Simulation {
     numerics: Numerics,
-    material: LinearElastic,
+    material: Material,
     constants: ForceConstants,
     discretisation: Discretisation,
     constraints: Vec<Constraint>,
@@ -122,6 +126,8 @@ pub struct Simulation {
     velocity_estimate: Vec<Vec3>,
     force: Vec<ParticleForce>,
     material_point: Vec<MaterialPoint>,
+    /// Crack-band width h_c = V^(1/3) of each particle (m).
+    crack_band: Vec<f64>,
     deformation_gradient: Vec<Mat3>,
     /// det F per particle; NaN where the polar decomposition failed.
     det_f: Vec<f64>,
@@ -151,6 +157,16 @@ impl Simulation {
         let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
         let shape_inverse = shape_inverses(&pairs, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
+        // Crack-band width h_c = V^(1/3) per particle (the weights change it), checked against the
+        // snap-back limit at the largest tensile strength the rate factor allows.
+        let crack_band: Vec<f64> = body.volume.iter().map(|v| v.cbrt()).collect();
+        if let Material::Concrete(c) = &material {
+            let strongest = c.tensile_strength * c.tensile_rate_factor(f64::INFINITY);
+            let limit_m = 2.0 * c.youngs_modulus() * c.fracture_energy / (strongest * strongest);
+            if let Some(particle) = crack_band.iter().position(|&h| h >= limit_m) {
+                return Err(SetupError::CrackBandTooWide { particle, width_m: crack_band[particle], limit_m });
+            }
+        }
         let counts = (0..n).map(|i| neighbours.of(i).len());
         let discretisation = Discretisation {
             particles: n,
@@ -164,9 +180,9 @@ impl Simulation {
         };
         let constants = ForceConstants {
             support: kernel.support(),
-            wave_speed: material.wave_speed(),
-            density: material.density,
-            youngs_modulus: material.youngs_modulus(),
+            wave_speed: material.elastic().wave_speed(),
+            density: material.elastic().density,
+            youngs_modulus: material.elastic().youngs_modulus(),
             viscosity_q1: numerics.viscosity_q1,
             viscosity_q2: numerics.viscosity_q2,
             hourglass_alpha: numerics.hourglass_alpha,
@@ -186,7 +202,8 @@ impl Simulation {
             pairs,
             shape_inverse,
             force: vec![ParticleForce::default(); n],
-            material_point: vec![MaterialPoint { stress: Mat3::ZERO, internal_energy: 0.0 }; n],
+            material_point: vec![MaterialPoint::default(); n],
+            crack_band,
             deformation_gradient: vec![Mat3::IDENTITY; n],
             det_f: vec![1.0; n],
             pk1_corrected: vec![Mat3::ZERO; n],
@@ -250,6 +267,16 @@ impl Simulation {
         rotation.matmul(&self.material_point[i].stress).matmul(&rotation.transpose())
     }
 
+    /// Damage D in [0, 1] of every particle.
+    pub fn damage(&self) -> impl Iterator<Item = f64> + '_ {
+        self.material_point.iter().map(|p| p.damage())
+    }
+
+    /// The material state of particle i.
+    pub fn material_point(&self, i: usize) -> &MaterialPoint {
+        &self.material_point[i]
+    }
+
     /// Unrotated Cauchy stress of every particle (Pa).
     pub fn unrotated_stress(&self) -> impl Iterator<Item = Mat3> + '_ {
         self.material_point.iter().map(|p| p.stress)
@@ -270,8 +297,8 @@ impl Simulation {
             max_speed = max_speed.max(dot(p.body.velocity, p.body.velocity).sqrt());
             contact_limit = 0.5 / p.contact.frequency();
         }
-        let cfl =
-            self.numerics.dt_safety * self.constants.support / (self.material.wave_speed_at(max_det_f) + max_speed);
+        let cfl = self.numerics.dt_safety * self.constants.support
+            / (self.material.elastic().wave_speed_at(max_det_f) + max_speed);
         cfl.min(contact_limit)
     }
 
@@ -393,13 +420,13 @@ impl Simulation {
     fn compute_stress(&mut self, dt: f64) {
         let (pairs, volume, x, v_half, b) =
             (&self.pairs, &self.volume, &self.position, &self.velocity, &self.shape_inverse);
-        let material = &self.material;
+        let (material, crack_band) = (&self.material, &self.crack_band);
         (&mut self.material_point, &mut self.deformation_gradient, &mut self.det_f, &mut self.pk1_corrected)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (point, f_out, det_out, pk1_out))| {
                 let (f, f_rate) = deformation_gradient(i, pairs.of(i), volume, x, v_half, &b[i]);
-                let state = update_material_point(material, point, f, f_rate, &b[i], volume[i], dt);
+                let state = update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], dt);
                 (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);
             });
     }

@@ -2,7 +2,7 @@
 //! decomposition, the unrotated rate of deformation and the stress update, ending in the corrected
 //! first Piola-Kirchhoff stress P B that pass 2 needs. Gathers from neighbours, writes only particle i.
 
-use super::material::LinearElastic;
+use super::material::Material;
 use super::reference::ReferencePair;
 use super::tensor::{Mat3, Vec3, scale};
 
@@ -38,13 +38,32 @@ pub fn deformation_gradient(
     (Mat3::IDENTITY + Mat3(du_g).matmul(shape_inverse), Mat3(dv_g).matmul(shape_inverse))
 }
 
-/// The state a particle carries from step to step and what pass 1 derives from it.
-#[derive(Clone, Copy, Debug)]
+/// The state a particle carries from step to step.
+#[derive(Clone, Copy, Debug, Default)]
 pub struct MaterialPoint {
-    /// Unrotated Cauchy stress sigma-hat (Pa), tension positive.
+    /// Unrotated Cauchy stress sigma-hat (Pa), tension positive, damage included.
     pub stress: Mat3,
+    /// The undamaged (effective) stress the material integrates; equal to `stress` when elastic.
+    pub effective_stress: Mat3,
     /// Internal (stress) energy of the particle (J), integrated from the stress power.
     pub internal_energy: f64,
+    /// Volumetric strain mu = rho/rho0 - 1 at the last update, and its largest value so far.
+    pub volumetric_strain: f64,
+    pub max_compression: f64,
+    /// Equivalent plastic strain.
+    pub plastic_strain: f64,
+    /// HJC shear/compaction damage D_c and the crack band's tensile damage D_t, in [0, 1].
+    pub shear_damage: f64,
+    pub tensile_damage: f64,
+    /// Largest equivalent tensile strain so far (the crack band's history variable).
+    pub tensile_history: f64,
+}
+
+impl MaterialPoint {
+    /// Combined damage D = 1 - (1 - D_c)(1 - D_t).
+    pub fn damage(&self) -> f64 {
+        1.0 - (1.0 - self.shear_damage) * (1.0 - self.tensile_damage)
+    }
 }
 
 /// What pass 1 hands to pass 2 and the time-step control.
@@ -53,23 +72,25 @@ pub struct StressState {
     pub deformation_gradient: Mat3,
     /// det F; NaN when the polar decomposition failed.
     pub det_f: f64,
-    /// P B: the first Piola-Kirchhoff stress premultiplied by the shape inverse (Pa/m^0).
+    /// P B: the first Piola-Kirchhoff stress premultiplied by the shape inverse.
     pub pk1_corrected: Mat3,
 }
 
 /// Advances one particle's stress over dt from its F and Ḟ. The internal energy grows by the stress
 /// power J V0 sigma : d, integrated with the mid-step stress (exact for the linear law).
+#[allow(clippy::too_many_arguments)] // one particle's inputs, each a different field
 pub fn update_material_point(
-    material: &LinearElastic,
+    material: &Material,
     point: &mut MaterialPoint,
     f: Mat3,
     f_rate: Mat3,
     shape_inverse: &Mat3,
     reference_volume: f64,
+    band_width: f64,
     dt: f64,
 ) -> StressState {
     let failed = StressState { deformation_gradient: f, det_f: f64::NAN, pk1_corrected: Mat3::ZERO };
-    let Some((rotation, _stretch)) = f.polar_decomposition() else {
+    let Some((rotation, stretch)) = f.polar_decomposition() else {
         return failed;
     };
     let Some(f_inv) = f.inverse() else {
@@ -78,10 +99,10 @@ pub fn update_material_point(
     let det_f = f.determinant();
     let velocity_gradient = f_rate.matmul(&f_inv);
     let rate = rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&rotation);
-    let new_stress = material.update_stress(&point.stress, &rate, dt);
-    point.internal_energy += dt * det_f * reference_volume * ((point.stress + new_stress) * 0.5).contract(&rate);
-    point.stress = new_stress;
-    let cauchy = rotation.matmul(&new_stress).matmul(&rotation.transpose());
+    let old_stress = point.stress;
+    material.update(point, &(stretch - Mat3::IDENTITY), &rate, det_f, dt, band_width);
+    point.internal_energy += dt * det_f * reference_volume * ((old_stress + point.stress) * 0.5).contract(&rate);
+    let cauchy = rotation.matmul(&point.stress).matmul(&rotation.transpose());
     let pk1 = cauchy.matmul(&f_inv.transpose()) * det_f;
     StressState { deformation_gradient: f, det_f, pk1_corrected: pk1.matmul(shape_inverse) }
 }

@@ -1,7 +1,41 @@
-//! Constitutive update in the unrotated (corotational) frame: hypoelastic linear elasticity with a
-//! linear equation of state. Pure per-particle functions; no neighbours, no time loop.
+//! Constitutive models in the unrotated (corotational) frame: hypoelastic linear elasticity with a
+//! linear equation of state, or concrete (`concrete`). Pure per-particle functions; no neighbours,
+//! no time loop.
 
+use super::concrete::Concrete;
+use super::kinematics::MaterialPoint;
 use super::tensor::Mat3;
+
+/// The material of the body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Material {
+    LinearElastic(LinearElastic),
+    Concrete(Concrete),
+}
+
+impl Material {
+    /// The elastic constants (the concrete's initial, undamaged ones).
+    pub fn elastic(&self) -> LinearElastic {
+        match self {
+            Material::LinearElastic(e) => *e,
+            Material::Concrete(c) => {
+                LinearElastic { density: c.density, bulk_modulus: c.bulk_modulus, shear_modulus: c.shear_modulus }
+            }
+        }
+    }
+
+    /// Advances one particle's stress over dt; `strain` is U - I, `rate` the unrotated rate of
+    /// deformation, `band_width` the crack-band width (m).
+    pub fn update(&self, point: &mut MaterialPoint, strain: &Mat3, rate: &Mat3, det_f: f64, dt: f64, band_width: f64) {
+        match self {
+            Material::LinearElastic(e) => {
+                point.stress = e.update_stress(&point.stress, rate, dt);
+                point.effective_stress = point.stress;
+            }
+            Material::Concrete(c) => c.update(point, strain, rate, det_f, dt, band_width),
+        }
+    }
+}
 
 /// Isotropic linear elasticity, parameterised as the paper's Tab. 1 gives it (K and G).
 #[derive(Clone, Copy, Debug, PartialEq)]

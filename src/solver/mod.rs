@@ -10,6 +10,7 @@
 //! force is not derived from a potential, so its work is booked in the ledger rather than conserved.
 
 pub mod body;
+pub mod concrete;
 pub mod energy;
 pub mod forces;
 pub mod integrator;
@@ -22,8 +23,9 @@ pub mod reference;
 pub mod tensor;
 
 pub use body::{Body, Constraint, Numerics, Setup};
+pub use concrete::Concrete;
 pub use energy::EnergyLedger;
 pub use integrator::{RunSummary, SetupError, Simulation, StopReason};
 pub use kernel::{Kernel, KernelKind};
-pub use material::LinearElastic;
+pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};

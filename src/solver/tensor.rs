@@ -163,6 +163,66 @@ impl Mat3 {
     }
 }
 
+/// Eigenvalues and unit eigenvectors (the columns of the returned matrix) of a symmetric matrix, by
+/// cyclic Jacobi rotations: arithmetic and square roots only, so the result is bit-reproducible.
+pub fn symmetric_eigen(m: &Mat3) -> ([f64; 3], Mat3) {
+    let mut a = m.0;
+    let mut v = Mat3::IDENTITY.0;
+    let scale = m.norm();
+    for _sweep in 0..12 {
+        let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+        // Converged when the off-diagonal part is at round-off of the whole matrix.
+        if off <= (1e-15 * scale).powi(2) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            // Rotation that zeroes a[p][q] (Golub & Van Loan, Alg. 8.4.1).
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            for row in a.iter_mut() {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
+            }
+            let (row_p, row_q) = (a[p], a[q]);
+            a[p] = [0, 1, 2].map(|k| c * row_p[k] - s * row_q[k]);
+            a[q] = [0, 1, 2].map(|k| s * row_p[k] + c * row_q[k]);
+            for row in v.iter_mut() {
+                let (vp, vq) = (row[p], row[q]);
+                row[p] = c * vp - s * vq;
+                row[q] = s * vp + c * vq;
+            }
+        }
+    }
+    ([a[0][0], a[1][1], a[2][2]], Mat3(v))
+}
+
+/// The tensile part Σ_{λ>0} λ n ⊗ n of a symmetric matrix.
+pub fn positive_part(m: &Mat3) -> Mat3 {
+    let (values, vectors) = symmetric_eigen(m);
+    let mut out = Mat3::ZERO;
+    for (k, &lambda) in values.iter().enumerate() {
+        if lambda > 0.0 {
+            let n = [vectors.0[0][k], vectors.0[1][k], vectors.0[2][k]];
+            out += Mat3::outer(n, n) * lambda;
+        }
+    }
+    out
+}
+
+/// An upper bound of the largest eigenvalue of a symmetric matrix (Gershgorin), cheap enough to
+/// skip the eigen decomposition where nothing can be in tension.
+pub fn max_eigenvalue_bound(m: &Mat3) -> f64 {
+    let a = &m.0;
+    (0..3).map(|k| a[k][k] + (0..3).filter(|&l| l != k).map(|l| a[k][l].abs()).sum::<f64>()).fold(f64::MIN, f64::max)
+}
+
 impl Add for Mat3 {
     type Output = Mat3;
     fn add(self, b: Mat3) -> Mat3 {
@@ -218,6 +278,21 @@ mod tests {
         // 1e-14: a handful of round-offs on entries of order 1.
         assert!((i - Mat3::IDENTITY).norm() < 1e-14);
         assert!(Mat3::ZERO.inverse().is_none());
+    }
+
+    #[test]
+    fn symmetric_eigen_diagonalises() {
+        let m = Mat3([[4.0, 1.0, -2.0], [1.0, 2.0, 0.5], [-2.0, 0.5, -3.0]]);
+        let (values, v) = symmetric_eigen(&m);
+        let d = v.transpose().matmul(&m).matmul(&v);
+        // Round-off of a few rotations on entries of order 5.
+        assert!((d - Mat3([[values[0], 0.0, 0.0], [0.0, values[1], 0.0], [0.0, 0.0, values[2]]])).norm() < 1e-13);
+        assert!((v.transpose().matmul(&v) - Mat3::IDENTITY).norm() < 1e-14);
+        assert!((values.iter().sum::<f64>() - m.trace()).abs() < 1e-13);
+        let plus = positive_part(&m);
+        let (plus_values, _) = symmetric_eigen(&plus);
+        assert!(plus_values.iter().all(|&l| l > -1e-13));
+        assert!(max_eigenvalue_bound(&m) >= values.iter().copied().fold(f64::MIN, f64::max));
     }
 
     #[test]

@@ -140,7 +140,7 @@ fn projectile_and_free_block_exchange_momentum_exactly() {
 fn sphere_on_elastic_block_follows_hertz() {
     let scene = Scene::load(&repo_path("campaigns/scenes/hertz-sphere.toml")).unwrap();
     let p = scene.projectile.unwrap();
-    let m = scene.material;
+    let m = scene.material.elastic();
     let e_star = m.youngs_modulus() / (1.0 - m.poisson_ratio().powi(2));
     let (radius, v) = (p.shape.radius, p.speed);
     let delta = (15.0 * p.mass * v * v / (16.0 * e_star * radius.sqrt())).powf(0.4);

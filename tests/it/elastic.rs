@@ -28,7 +28,7 @@ fn front_position(stress: &[f64], amplitude: f64, spacing: f64) -> f64 {
 #[test]
 fn confined_wave_travels_at_the_p_wave_speed_with_the_acoustic_amplitude() {
     let scene = Scene::load(&repo_path("campaigns/scenes/confined-wave.toml")).unwrap();
-    let m = scene.material;
+    let m = scene.material.elastic();
     let c_p = ((m.bulk_modulus + 4.0 / 3.0 * m.shear_modulus) / m.density).sqrt();
     assert!((c_p - 3770.0).abs() < 1.0, "c_p = {c_p}");
     let v0 = 1.0;

@@ -1,6 +1,7 @@
 //! The integration tests, in one binary (each extra test binary would link everything again).
 
 mod cli;
+mod concrete;
 mod contact;
 mod determinism;
 mod elastic;

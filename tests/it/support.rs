@@ -25,7 +25,7 @@ shear_modulus_pa = 12.92e9
 /// Gives every particle a random mass factor in [1 - a, 1 + a] at constant density (V = m / rho).
 pub fn randomise_weights(setup: &mut Setup, amplitude: f64, seed: u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let density = setup.material.density;
+    let density = setup.material.elastic().density;
     for (m, v) in setup.body.mass.iter_mut().zip(setup.body.volume.iter_mut()) {
         *m *= 1.0 + amplitude * (2.0 * rng.random::<f64>() - 1.0);
         *v = *m / density;

@@ -1,0 +1,206 @@
+//! Concrete, "HJC plus crack band" (PHYSICS.md §2.3): the Holmquist-Johnson-Cook (1993) compaction
+//! equation of state, pressure-dependent strength with shear/compaction damage and radial return, and
+//! a Rankine crack band in tension regularised by the fracture energy and the particle size, with
+//! capped strain-rate factors. Pure per-particle update in the unrotated frame; no neighbours.
+//!
+//! Known approximations: the HJC surface yields only under non-negative effective pressure (tension is
+//! the crack band's); the tensile damage acts on the tensile principal part of the effective stress,
+//! so cracks close in compression; the equivalent tensile strain is the largest principal Biot strain.
+
+use super::kinematics::MaterialPoint;
+use super::tensor::{Mat3, max_eigenvalue_bound, positive_part, symmetric_eigen};
+
+/// Validated constants of the concrete model (SI units; pressures positive in compression).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Concrete {
+    pub density: f64,
+    /// Elastic bulk modulus K_e (Pa).
+    pub bulk_modulus: f64,
+    pub shear_modulus: f64,
+    /// Uniaxial compressive strength f_c (Pa).
+    pub compressive_strength: f64,
+    /// Uniaxial tensile strength f_t (Pa).
+    pub tensile_strength: f64,
+    /// Fracture energy G_F (J/m^2).
+    pub fracture_energy: f64,
+    /// HJC normalised cohesion A, hardening B and exponent N, rate coefficient C, cap S_max.
+    pub a: f64,
+    pub b: f64,
+    pub n: f64,
+    pub c: f64,
+    pub s_max: f64,
+    /// HJC damage constants D1, D2 and the minimum plastic strain to fracture EF_min.
+    pub d1: f64,
+    pub d2: f64,
+    pub ef_min: f64,
+    /// Crush point (Pa, volumetric strain mu = rho/rho0 - 1) and lock point of the compaction EOS.
+    pub crush_pressure: f64,
+    pub lock_pressure: f64,
+    pub lock_compression: f64,
+    /// Dense-branch polynomial K1, K2, K3 (Pa).
+    pub k1: f64,
+    pub k2: f64,
+    pub k3: f64,
+    /// Whether strain-rate factors apply, the HJC reference rate (1/s) and the caps of the
+    /// compressive and tensile dynamic increase factors.
+    pub rate_effects: bool,
+    pub reference_strain_rate: f64,
+    pub compressive_dif_max: f64,
+    pub tensile_dif_max: f64,
+}
+
+impl Concrete {
+    /// Young's modulus E = 9KG/(3K+G) (Pa).
+    pub fn youngs_modulus(&self) -> f64 {
+        9.0 * self.bulk_modulus * self.shear_modulus / (3.0 * self.bulk_modulus + self.shear_modulus)
+    }
+
+    /// Volumetric strain at the crush point, P_crush / K_e.
+    pub fn crush_compression(&self) -> f64 {
+        self.crush_pressure / self.bulk_modulus
+    }
+
+    /// Volumetric strain where the dense branch reaches P_lock (its start).
+    pub fn dense_compression(&self) -> f64 {
+        // Newton on K1 x + K2 x^2 + K3 x^3 = P_lock from x = P_lock / K1; the polynomial is monotone
+        // there for the validated constants, and 50 iterations are far more than it needs.
+        let mut x = self.lock_pressure / self.k1;
+        for _ in 0..50 {
+            let f = self.k1 * x + self.k2 * x * x + self.k3 * x * x * x - self.lock_pressure;
+            let df = self.k1 + 2.0 * self.k2 * x + 3.0 * self.k3 * x * x;
+            let step = f / df;
+            x -= step;
+            if step.abs() <= 1e-15 * x.abs() {
+                break;
+            }
+        }
+        self.lock_compression + x * (1.0 + self.lock_compression)
+    }
+
+    /// Pressure on the loading curve (Pa) at volumetric strain mu.
+    pub fn loading_pressure(&self, mu: f64) -> f64 {
+        let (mu_crush, mu_dense) = (self.crush_compression(), self.dense_compression());
+        if mu <= mu_crush {
+            self.bulk_modulus * mu
+        } else if mu < mu_dense {
+            self.crush_pressure + (self.lock_pressure - self.crush_pressure) * (mu - mu_crush) / (mu_dense - mu_crush)
+        } else {
+            let x = (mu - self.lock_compression) / (1.0 + self.lock_compression);
+            self.k1 * x + self.k2 * x * x + self.k3 * x * x * x
+        }
+    }
+
+    /// Unloading modulus after compaction to mu_max: K_e before crushing, K1 once fully dense,
+    /// interpolated in between (PHYSICS.md §2.3a).
+    pub fn unloading_modulus(&self, mu_max: f64) -> f64 {
+        let (mu_crush, mu_dense) = (self.crush_compression(), self.dense_compression());
+        let phi = ((mu_max - mu_crush) / (mu_dense - mu_crush)).clamp(0.0, 1.0);
+        (1.0 - phi) * self.bulk_modulus + phi * self.k1
+    }
+
+    /// Pressure (Pa) at mu after a largest compression mu_max: on the loading curve or on the
+    /// unloading line below it (which continues into tension).
+    pub fn pressure(&self, mu: f64, mu_max: f64) -> f64 {
+        if mu >= mu_max {
+            self.loading_pressure(mu)
+        } else {
+            self.loading_pressure(mu_max) - self.unloading_modulus(mu_max) * (mu_max - mu)
+        }
+    }
+
+    /// HJC's rate factor on the strength, 1 + C ln(rate / rate0), capped.
+    fn compressive_rate_factor(&self, strain_rate: f64) -> f64 {
+        if !self.rate_effects {
+            return 1.0;
+        }
+        (1.0 + self.c * (strain_rate / self.reference_strain_rate).max(1.0).ln()).min(self.compressive_dif_max)
+    }
+
+    /// Malvar & Ross (1998) tensile dynamic increase factor, capped.
+    pub fn tensile_rate_factor(&self, strain_rate: f64) -> f64 {
+        if !self.rate_effects {
+            return 1.0;
+        }
+        let delta = 1.0 / (1.0 + 8.0 * self.compressive_strength / 10e6);
+        let beta = 10f64.powf(6.0 * delta - 2.0);
+        let ratio = (strain_rate / 1e-6).max(1.0);
+        let dif = if strain_rate <= 1.0 { ratio.powf(delta) } else { beta * ratio.cbrt() };
+        dif.min(self.tensile_dif_max)
+    }
+
+    /// Normalised yield strength sigma*_y for normalised pressure P* >= 0 and shear damage D_c.
+    pub fn normalised_strength(&self, p_star: f64, shear_damage: f64, rate_factor: f64) -> f64 {
+        ((self.a * (1.0 - shear_damage) + self.b * p_star.max(0.0).powf(self.n)) * rate_factor).min(self.s_max)
+    }
+
+    /// Softening scale eps_s of the exponential crack band for band width h (m) and strength f_t:
+    /// G_F / h = f_t eps0 / 2 + f_t eps_s. Positive while h < 2 E G_F / f_t^2 (no snap-back).
+    pub fn softening_strain(&self, band_width: f64, strength: f64) -> f64 {
+        let eps0 = strength / self.youngs_modulus();
+        self.fracture_energy / (band_width * strength) - 0.5 * eps0
+    }
+
+    /// Advances one particle: `strain` is the unrotated Biot strain U - I, `rate` the unrotated rate of
+    /// deformation, `det_f` = J, `band_width` the crack-band width h_c (m). Sets the nominal stress.
+    pub fn update(&self, point: &mut MaterialPoint, strain: &Mat3, rate: &Mat3, det_f: f64, dt: f64, band_width: f64) {
+        let strain_rate = (2.0 / 3.0 * rate.contract(rate)).sqrt();
+        let fc = self.compressive_strength;
+
+        // (a) Compaction EOS; the plastic volumetric strain feeds the damage.
+        let mu = 1.0 / det_f - 1.0;
+        let old_mu = point.volumetric_strain;
+        let old_pressure = self.pressure(old_mu, point.max_compression);
+        point.max_compression = point.max_compression.max(mu);
+        let pressure = self.pressure(mu, point.max_compression);
+        let plastic_volumetric =
+            ((mu - old_mu) - (pressure - old_pressure) / self.unloading_modulus(point.max_compression)).max(0.0);
+        point.volumetric_strain = mu;
+
+        // (b) Deviatoric trial and radial return on the HJC surface (compression only).
+        let old_deviator = point.effective_stress.deviator();
+        let mut deviator = old_deviator + rate.deviator() * (2.0 * self.shear_modulus * dt);
+        let mut plastic_shear = 0.0;
+        if pressure >= 0.0 {
+            let p_star = pressure / fc;
+            let yield_stress =
+                fc * self.normalised_strength(p_star, point.shear_damage, self.compressive_rate_factor(strain_rate));
+            let q = (1.5 * deviator.contract(&deviator)).sqrt();
+            if q > yield_stress {
+                deviator = deviator * (yield_stress / q);
+                plastic_shear = (q - yield_stress) / (3.0 * self.shear_modulus);
+                point.plastic_strain += plastic_shear;
+            }
+        }
+        // (c) HJC damage from plastic shear and compaction.
+        if plastic_shear + plastic_volumetric > 0.0 {
+            let t_star = self.tensile_strength / fc;
+            let strain_to_fracture = (self.d1 * (pressure / fc + t_star).max(0.0).powf(self.d2)).max(self.ef_min);
+            point.shear_damage =
+                (point.shear_damage + (plastic_shear + plastic_volumetric) / strain_to_fracture).min(1.0);
+        }
+        point.effective_stress = deviator - Mat3::diagonal(pressure);
+
+        // (d) Crack band: exponential softening in the largest principal strain, acting on the
+        // tensile part of the effective stress. Skipped where no principal strain can exceed the
+        // history and nothing is cracked yet.
+        let strength = self.tensile_strength * self.tensile_rate_factor(strain_rate);
+        let onset = strength / self.youngs_modulus();
+        let bound = max_eigenvalue_bound(strain);
+        if bound > point.tensile_history.max(onset) || point.tensile_damage > 0.0 {
+            let (principal, _) = symmetric_eigen(strain);
+            let equivalent = principal.iter().copied().fold(0.0, f64::max);
+            point.tensile_history = point.tensile_history.max(equivalent);
+            let kappa = point.tensile_history;
+            if kappa > onset {
+                let softening = self.softening_strain(band_width, strength);
+                let damage = 1.0 - (onset / kappa) * (-(kappa - onset) / softening).exp();
+                point.tensile_damage = point.tensile_damage.max(damage);
+            }
+        }
+        point.stress = if point.tensile_damage > 0.0 {
+            point.effective_stress - positive_part(&point.effective_stress) * point.tensile_damage
+        } else {
+            point.effective_stress
+        };
+    }
+}

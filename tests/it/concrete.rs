@@ -1,0 +1,178 @@
+//! Material-point tests of the concrete model, without SPH (PHYSICS.md §2.3): the crack band
+//! dissipates G_F per unit area whatever the particle size, uniaxial compression peaks at f_c, and
+//! hydrostatic compression follows the EOS branches.
+
+use crate::support::scene;
+use heterosph::solver::kinematics::MaterialPoint;
+use heterosph::solver::tensor::Mat3;
+use heterosph::solver::{Concrete, Material};
+
+/// The paper's concrete (Tab. 1) with rate effects off, so that a quasi-static test is rate-free.
+fn paper_concrete() -> Concrete {
+    let s = scene(
+        "
+        [block]
+        size_m = [0.01, 0.01, 0.01]
+        spacing_m = 0.005
+        [material]
+        density_kg_m3 = 2207.0
+        bulk_modulus_pa = 14.15e9
+        shear_modulus_pa = 12.92e9
+        [material.concrete]
+        compressive_strength_pa = 43.1e6
+        fracture_energy_j_m2 = 83.25
+        rate_effects = false
+        [numerics]
+        end_time_s = 1e-5
+        ",
+    );
+    match s.material {
+        Material::Concrete(c) => c,
+        other => panic!("not concrete: {other:?}"),
+    }
+}
+
+const DT: f64 = 1e-6;
+
+/// One update with principal stretches 1 + e (no rotation) reached from `from` over DT.
+fn update(c: &Concrete, point: &MaterialPoint, from: [f64; 3], to: [f64; 3], band: f64) -> MaterialPoint {
+    let mut next = *point;
+    let strain = Mat3([[to[0], 0.0, 0.0], [0.0, to[1], 0.0], [0.0, 0.0, to[2]]]);
+    // Logarithmic rate over the step, d = ln(1 + e) / dt, the rate the stretch history implies.
+    let r = [0, 1, 2].map(|a| ((1.0 + to[a]) / (1.0 + from[a])).ln() / DT);
+    let rate = Mat3([[r[0], 0.0, 0.0], [0.0, r[1], 0.0], [0.0, 0.0, r[2]]]);
+    let det_f = (1.0 + to[0]) * (1.0 + to[1]) * (1.0 + to[2]);
+    c.update(&mut next, &strain, &rate, det_f, DT, band);
+    next
+}
+
+/// Uniaxial stress: axial strain steps, the lateral strain found by secant iteration so that the
+/// lateral stress vanishes. Returns (axial strain, axial stress) pairs.
+fn uniaxial(c: &Concrete, axial_step: f64, steps: usize, band: f64) -> Vec<(f64, f64)> {
+    let nu = (3.0 * c.bulk_modulus - 2.0 * c.shear_modulus) / (2.0 * (3.0 * c.bulk_modulus + c.shear_modulus));
+    let mut point = MaterialPoint::default();
+    let mut e = [0.0; 3];
+    let mut curve = vec![(0.0, 0.0)];
+    for _ in 0..steps {
+        let axial = e[0] + axial_step;
+        let lateral_stress = |lat: f64| update(c, &point, e, [axial, lat, lat], band).stress.0[1][1];
+        let (mut x0, mut x1) = (e[1], e[1] - nu * axial_step);
+        let (mut f0, mut f1) = (lateral_stress(x0), lateral_stress(x1));
+        for _ in 0..60 {
+            // Converged at 1e-9 of f_t: far below any tolerance below.
+            if f1.abs() < 1e-9 * c.tensile_strength || f1 == f0 {
+                break;
+            }
+            let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+            (x0, f0) = (x1, f1);
+            x1 = x2;
+            f1 = lateral_stress(x1);
+        }
+        let next = [axial, x1, x1];
+        point = update(c, &point, e, next, band);
+        e = next;
+        curve.push((e[0], point.stress.0[0][0]));
+    }
+    curve
+}
+
+#[test]
+fn crack_band_dissipates_the_fracture_energy_for_two_particle_sizes() {
+    let c = paper_concrete();
+    let e_mod = c.youngs_modulus();
+    for band in [0.005, 0.010] {
+        let onset = c.tensile_strength / e_mod;
+        let softening = c.softening_strain(band, c.tensile_strength);
+        // To 14 softening scales past the peak: the exponential tail left is e^-14 ~ 1e-6 of G_F.
+        let end = onset + 14.0 * softening;
+        let steps = 7000;
+        let curve = uniaxial(&c, end / steps as f64, steps, band);
+        let peak = curve.iter().map(|p| p.1).fold(0.0, f64::max);
+        let work: f64 = curve.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0)).sum();
+        let dissipated = work * band;
+        println!(
+            "band {band} m: peak {peak:.4e} Pa, dissipated {dissipated:.3} J/m^2 (G_F 83.25), end stress {:.3e}",
+            curve.last().unwrap().1
+        );
+        // 5 % (the issue's bound); what remains is finite-strain nonlinearity in the EOS and the
+        // logarithmic deviator at strains of a few 1e-3, under 1 %.
+        assert!((dissipated - c.fracture_energy).abs() < 0.05 * c.fracture_energy, "band {band}: {dissipated} J/m^2");
+        // The peak is f_t to within the strain step (7000 steps over the whole curve).
+        assert!((peak - c.tensile_strength).abs() < 0.01 * c.tensile_strength, "peak {peak} Pa");
+        assert!(curve.last().unwrap().1 < 1e-4 * c.tensile_strength);
+    }
+}
+
+#[test]
+fn uniaxial_compression_peaks_at_the_compressive_strength() {
+    let c = paper_concrete();
+    let curve = uniaxial(&c, -2e-6, 2500, 0.005);
+    let (strain_at_peak, peak) = curve.iter().fold((0.0, 0.0), |best, p| if -p.1 > -best.1 { *p } else { best });
+    println!(
+        "compression: peak {:.4e} Pa at strain {strain_at_peak:.3e}; end {:.4e} Pa",
+        -peak,
+        -curve.last().unwrap().1
+    );
+    // 1 %: the surface passes through (P* = 1/3, sigma* = 1) by construction of A; the rest is the
+    // overshoot of one strain step and the EOS nonlinearity.
+    assert!((-peak - c.compressive_strength).abs() < 0.01 * c.compressive_strength, "peak {} Pa", -peak);
+    // It softens after the peak (shear damage lowers the cohesion).
+    assert!(-curve.last().unwrap().1 < -peak);
+}
+
+#[test]
+fn hydrostatic_compression_follows_the_eos_branches() {
+    let c = paper_concrete();
+    let k = c.bulk_modulus;
+    let mu_crush = c.crush_pressure / k;
+    // The dense branch's start, by bisection (independent of the model's Newton iteration).
+    let dense = |mu: f64| {
+        let x = (mu - c.lock_compression) / (1.0 + c.lock_compression);
+        c.k1 * x + c.k2 * x * x + c.k3 * x * x * x
+    };
+    let (mut lo, mut hi) = (c.lock_compression, c.lock_compression + 0.2);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if dense(mid) < c.lock_pressure { lo = mid } else { hi = mid }
+    }
+    let mu_dense = 0.5 * (lo + hi);
+    let expected = |mu: f64| {
+        if mu <= mu_crush {
+            k * mu
+        } else if mu < mu_dense {
+            c.crush_pressure + (c.lock_pressure - c.crush_pressure) * (mu - mu_crush) / (mu_dense - mu_crush)
+        } else {
+            dense(mu)
+        }
+    };
+    let mut point = MaterialPoint::default();
+    let mut e = 0.0;
+    let mut checked = 0;
+    // Load to mu = 0.35 (past the lock), then unload to mu = 0.2.
+    let target = |mu: f64| (1.0 / (1.0 + mu)).cbrt() - 1.0;
+    let path: Vec<f64> = (1..=350).map(|k| k as f64 * 1e-3).chain((200..350).rev().map(|k| k as f64 * 1e-3)).collect();
+    let mut mu_max: f64 = 0.0;
+    for mu in path {
+        let next = target(mu);
+        point = update(&c, &point, [e; 3], [next; 3], 0.005);
+        e = next;
+        let pressure = -point.stress.trace() / 3.0;
+        let mu_actual = 1.0 / (1.0 + e).powi(3) - 1.0;
+        let want = if mu_actual >= mu_max - 1e-12 {
+            mu_max = mu_actual;
+            expected(mu_actual)
+        } else {
+            let phi = ((mu_max - mu_crush) / (mu_dense - mu_crush)).clamp(0.0, 1.0);
+            expected(mu_max) - ((1.0 - phi) * k + phi * c.k1) * (mu_max - mu_actual)
+        };
+        // 1e-9 relative: the same closed forms, evaluated on the cube root's round-off.
+        assert!(
+            (pressure - want).abs() < 1e-9 * want.abs().max(c.crush_pressure),
+            "mu {mu_actual}: p {pressure} vs {want}"
+        );
+        // Hydrostatic: no deviator, no tension, so no damage from the crack band.
+        assert!(point.stress.deviator().norm() < 1e-6 * pressure.abs());
+        checked += 1;
+    }
+    assert!(mu_max > mu_dense && checked == 500);
+}
