@@ -46,7 +46,8 @@ pub struct ParticleForce {
     pub contact: Vec3,
 }
 
-pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) -> ParticleForce {
+/// The pair forces on particle i; each pair is weighted by its bond weight s_ij (a broken bond has 0).
+pub fn particle_force(i: usize, pairs: &[ReferencePair], bonds: &[f64], input: &ForceInputs) -> ParticleForce {
     let c = input.constants;
     let h = c.support;
     let (xi, vi) = (input.position[i], input.velocity[i]);
@@ -55,14 +56,17 @@ pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) ->
     let viscosity = c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0;
     let hourglass = c.hourglass_alpha > 0.0;
     let mut out = ParticleForce::default();
-    for p in pairs {
+    for (p, &bond) in pairs.iter().zip(bonds) {
+        if bond == 0.0 {
+            continue;
+        }
         let j = p.j as usize;
         let dx = sub(input.position[j], xi);
         let r = norm(dx);
         // The regularised inverse distances of the LAMMPS SMD pair forms (two divisions per pair).
         let inv_soft = 1.0 / (r + 0.1 * h);
         let inv_direction = 1.0 / (r + 0.01 * h);
-        let vol_ij = voli * input.volume[j];
+        let vol_ij = voli * input.volume[j] * bond;
 
         // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (PHYSICS.md §1.5).
         let mut pair = scale(-vol_ij, (pki + input.pk1_corrected[j]).mul_vec(p.gradient()));
@@ -74,7 +78,7 @@ pub fn particle_force(i: usize, pairs: &[ReferencePair], input: &ForceInputs) ->
             let dv = sub(input.velocity[j], vi);
             let mu = h * dot(dx, dv) * inv_soft * inv_soft;
             let pi = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
-            let visc = scale(mi * input.mass[j] * pi * p.dw_over_r * p.r0 * inv_direction, dx);
+            let visc = scale(bond * mi * input.mass[j] * pi * p.dw_over_r * p.r0 * inv_direction, dx);
             add_assign(&mut out.viscous, visc);
             add_assign(&mut pair, visc);
         }

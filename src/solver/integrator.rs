@@ -11,11 +11,18 @@ use super::kinematics::{MaterialPoint, deformation_gradient, update_material_poi
 use super::material::Material;
 use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
-use super::reference::{ReferencePairs, shape_inverses};
-use super::tensor::{Mat3, Vec3, dot, scale, sub};
+use super::reference::{ReferencePairs, intact_bonds, shape_inverses, shape_matrix};
+use super::tensor::{Mat3, Vec3, dot, norm, scale, sub};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
+
+/// A bond whose degradation max(D_i, D_j) reaches this is deleted once the pair is in tension.
+pub const BOND_DELETION_DAMAGE: f64 = 0.99;
+
+/// A particle faster than this multiple of (c_p + the fastest initial or prescribed speed) means the
+/// run has diverged: no physical process here accelerates matter that far.
+pub const SPEED_BOUND_FACTOR: f64 = 3.0;
 
 /// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
 pub const DET_F_MIN: f64 = 0.2;
@@ -101,6 +108,10 @@ pub struct RunSummary {
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub discretisation: Discretisation,
+    /// Particles deleted (det F out of bounds, or no usable neighbourhood left); their mass stays.
+    pub deleted_particles: usize,
+    /// Directed pairs whose bond was deleted.
+    pub broken_bonds: usize,
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
     pub max_relative_energy_error: f64,
@@ -121,6 +132,17 @@ pub struct Simulation {
     pairs: ReferencePairs,
     shape_inverse: Vec<Mat3>,
     // State.
+    /// Bond weights s_ij = 1 - max(D_i, D_j) per directed pair, row by row; 0 once deleted.
+    bonds: Vec<Vec<f64>>,
+    /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
+    active: Vec<bool>,
+    /// The damage the bonds were last updated with, and whether a row holds bonds about to break.
+    bonded_damage: Vec<f64>,
+    weak_bonds: Vec<bool>,
+    /// Scratch per particle: its damage or activity changed since the last bond update.
+    changed: Vec<bool>,
+    /// Speed above which the run is declared diverged (m/s).
+    speed_bound: f64,
     position: Vec<Vec3>,
     velocity: Vec<Vec3>,
     velocity_estimate: Vec<Vec3>,
@@ -155,8 +177,18 @@ impl Simulation {
         let kernel = Kernel::new(numerics.kernel, numerics.kappa * body.spacing);
         let neighbours = NeighbourList::build(&body.position, kernel.support());
         let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
-        let shape_inverse = shape_inverses(&pairs, &body.volume, numerics.gradient_correction)
+        let bonds = intact_bonds(&pairs);
+        let shape_inverse = shape_inverses(&pairs, &bonds, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
+        let mut fastest = body
+            .velocity
+            .iter()
+            .chain(body.constraints.iter().map(|c| &c.velocity))
+            .fold(0.0, |m: f64, v| m.max(dot(*v, *v).sqrt()));
+        if let Some((p, _)) = &projectile {
+            fastest = fastest.max(dot(p.velocity, p.velocity).sqrt());
+        }
+        let speed_bound = SPEED_BOUND_FACTOR * (material.elastic().wave_speed() + fastest);
         // Crack-band width h_c = V^(1/3) per particle (the weights change it), checked against the
         // snap-back limit at the largest tensile strength the rate factor allows.
         let crack_band: Vec<f64> = body.volume.iter().map(|v| v.cbrt()).collect();
@@ -201,6 +233,12 @@ impl Simulation {
             volume: body.volume,
             pairs,
             shape_inverse,
+            bonds,
+            active: vec![true; n],
+            bonded_damage: vec![0.0; n],
+            weak_bonds: vec![false; n],
+            changed: vec![false; n],
+            speed_bound,
             force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
             crack_band,
@@ -267,9 +305,19 @@ impl Simulation {
         rotation.matmul(&self.material_point[i].stress).matmul(&rotation.transpose())
     }
 
-    /// Damage D in [0, 1] of every particle.
+    /// Damage D in [0, 1] of every particle; a deleted particle counts as fully damaged.
     pub fn damage(&self) -> impl Iterator<Item = f64> + '_ {
-        self.material_point.iter().map(|p| p.damage())
+        self.material_point.iter().zip(&self.active).map(|(p, &a)| if a { p.damage() } else { 1.0 })
+    }
+
+    /// Whether each particle is still part of the body (not deleted).
+    pub fn active(&self) -> &[bool] {
+        &self.active
+    }
+
+    /// Directed pairs whose bond is deleted.
+    pub fn broken_bonds(&self) -> usize {
+        self.bonds.iter().flatten().filter(|&&s| s == 0.0).count()
     }
 
     /// The material state of particle i.
@@ -315,8 +363,13 @@ impl Simulation {
         self.projectile.map_or(0.0, |p| 0.5 * p.body.mass * dot(p.body.velocity, p.body.velocity))
     }
 
+    /// The fastest particle still in the body (m/s); deleted particles fly free and do not limit dt.
     fn max_speed(&self) -> f64 {
-        self.velocity.par_iter().map(|v| dot(*v, *v)).reduce(|| 0.0, f64::max).sqrt()
+        (&self.velocity, &self.active)
+            .into_par_iter()
+            .map(|(v, &a)| if a { dot(*v, *v) } else { 0.0 })
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
     }
 
     /// One velocity-Verlet step (PHYSICS.md §1.8). Returns the divergence if the new state is unphysical.
@@ -360,13 +413,21 @@ impl Simulation {
             }
         }
         self.compute_stress(dt);
-        if let Some(i) = self.det_f.iter().position(|d| !(DET_F_MIN..=DET_F_MAX).contains(d)) {
+        if let Some(i) = self.det_f.iter().position(|d| d.is_nan()) {
+            return Err(format!("non-finite state at particle {i}, t = {:.6e} s", self.time + dt));
+        }
+        let max_speed = self.velocity.iter().map(|v| dot(*v, *v)).fold(0.0, f64::max).sqrt();
+        if !(max_speed <= self.speed_bound) {
+            let i = self.velocity.iter().position(|v| !(dot(*v, *v).sqrt() <= self.speed_bound)).unwrap_or(0);
             return Err(format!(
-                "particle {i} at t = {:.6e} s: det F = {:.4} outside [{DET_F_MIN}, {DET_F_MAX}]",
+                "particle {i} at t = {:.6e} s moves at {:.4e} m/s, beyond the bound {:.4e} m/s",
                 self.time + dt,
-                self.det_f[i]
+                dot(self.velocity[i], self.velocity[i]).sqrt(),
+                self.speed_bound
             ));
         }
+        self.delete_unphysical_particles();
+        self.update_bonds();
         self.compute_forces(dt);
         if let Some(p) = &mut self.projectile {
             // Newton's third law, summed in particle order so that the sum is reproducible.
@@ -413,6 +474,82 @@ impl Simulation {
         }
     }
 
+    /// Deletes the particles whose det F left [DET_F_MIN, DET_F_MAX] (LAMMPS SMD's rule): they keep
+    /// their mass and momentum and fly free; their bonds go in the next bond update.
+    fn delete_unphysical_particles(&mut self) {
+        for (i, d) in self.det_f.iter().enumerate() {
+            if self.active[i] && !(DET_F_MIN..=DET_F_MAX).contains(d) {
+                self.active[i] = false;
+                self.pk1_corrected[i] = Mat3::ZERO;
+            }
+        }
+    }
+
+    /// Bonds follow the damage: s_ij = 1 - max(D_i, D_j), deleted (0) once the degradation reaches
+    /// BOND_DELETION_DAMAGE with the pair in tension, or when either particle is deleted. Only rows
+    /// touched by a change are visited; the shape inverses of rows that changed are rebuilt, and a
+    /// particle whose remaining bonds no longer span space is deleted.
+    fn update_bonds(&mut self) {
+        let (points, active) = (&self.material_point, &self.active);
+        let damage_of = |k: usize| if active[k] { points[k].damage() } else { 1.0 };
+        (&mut self.changed, &mut self.bonded_damage).into_par_iter().enumerate().for_each(|(k, (changed, bonded))| {
+            let now = damage_of(k);
+            *changed = now != *bonded;
+            *bonded = now;
+        });
+        if !self.changed.iter().any(|&c| c) && !self.weak_bonds.iter().any(|&w| w) {
+            return;
+        }
+        let (pairs, x, changed) = (&self.pairs, &self.position, &self.changed);
+        let row_changed: Vec<bool> = (&mut self.bonds, &mut self.weak_bonds)
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (row, weak))| {
+                let row_pairs = pairs.of(i);
+                if !(changed[i] || *weak || row_pairs.iter().any(|p| changed[p.j as usize])) {
+                    return false;
+                }
+                let mut any_change = false;
+                *weak = false;
+                for (bond, p) in row.iter_mut().zip(row_pairs) {
+                    let j = p.j as usize;
+                    if *bond == 0.0 {
+                        continue;
+                    }
+                    let degradation = damage_of(i).max(damage_of(j));
+                    let stretched = norm(sub(x[j], x[i])) > p.r0;
+                    let new = if !active[i] || !active[j] || (degradation >= BOND_DELETION_DAMAGE && stretched) {
+                        0.0
+                    } else {
+                        1.0 - degradation
+                    };
+                    *weak |= new > 0.0 && degradation >= BOND_DELETION_DAMAGE;
+                    any_change |= new != *bond;
+                    *bond = new;
+                }
+                any_change
+            })
+            .collect();
+        if !self.numerics.gradient_correction {
+            return;
+        }
+        let (bonds, volume) = (&self.bonds, &self.volume);
+        let rebuilt: Vec<Option<Option<Mat3>>> = (0..self.active.len())
+            .into_par_iter()
+            .map(|i| (row_changed[i] && self.active[i]).then(|| shape_matrix(pairs.of(i), &bonds[i], volume).inverse()))
+            .collect();
+        for (i, b) in rebuilt.into_iter().enumerate() {
+            match b {
+                Some(Some(inverse)) => self.shape_inverse[i] = inverse,
+                Some(None) => {
+                    self.active[i] = false;
+                    self.pk1_corrected[i] = Mat3::ZERO;
+                }
+                None => {}
+            }
+        }
+    }
+
     /// Pass 1: F, Ḟ, stress update and P B for every particle. The rate Ḟ uses the drift velocity
     /// v^{n+1/2} (central difference, as LS-DYNA) rather than LAMMPS's extrapolated v^{n+1}: the
     /// strain increment is then exactly the one of the positions, and the stress stays consistent
@@ -420,12 +557,16 @@ impl Simulation {
     fn compute_stress(&mut self, dt: f64) {
         let (pairs, volume, x, v_half, b) =
             (&self.pairs, &self.volume, &self.position, &self.velocity, &self.shape_inverse);
-        let (material, crack_band) = (&self.material, &self.crack_band);
+        let (material, crack_band, bonds, active) = (&self.material, &self.crack_band, &self.bonds, &self.active);
         (&mut self.material_point, &mut self.deformation_gradient, &mut self.det_f, &mut self.pk1_corrected)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (point, f_out, det_out, pk1_out))| {
-                let (f, f_rate) = deformation_gradient(i, pairs.of(i), volume, x, v_half, &b[i]);
+                if !active[i] {
+                    (*det_out, *pk1_out) = (1.0, Mat3::ZERO);
+                    return;
+                }
+                let (f, f_rate) = deformation_gradient(i, pairs.of(i), &bonds[i], volume, x, v_half, &b[i]);
                 let state = update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], dt);
                 (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);
             });
@@ -445,13 +586,13 @@ impl Simulation {
             pk1_corrected: &self.pk1_corrected,
         };
         let contact = self.projectile.map(|p| (p, contact_box(&p)));
-        let (pairs, v_half, mass, x, v_est) =
-            (&self.pairs, &self.velocity, &self.mass, &self.position, &self.velocity_estimate);
+        let (pairs, bonds, v_half, mass, x, v_est) =
+            (&self.pairs, &self.bonds, &self.velocity, &self.mass, &self.position, &self.velocity_estimate);
         (&mut self.force, &mut self.viscous_energy, &mut self.hourglass_energy, &mut self.contact_energy)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (force, e_visc, e_hg, e_contact))| {
-                let mut new = particle_force(i, pairs.of(i), &input);
+                let mut new = particle_force(i, pairs.of(i), &bonds[i], &input);
                 let mut relative_drift = scale(dt, v_half[i]);
                 if let Some((p, (lower, upper))) = &contact {
                     if (0..3).all(|a| x[i][a] >= lower[a] && x[i][a] <= upper[a]) {
@@ -574,6 +715,8 @@ impl Simulation {
             particle_steps_per_s: self.discretisation.particles as f64 * self.steps as f64 / wall_time_s.max(1e-12),
             threads: rayon::current_num_threads(),
             discretisation: self.discretisation,
+            deleted_particles: self.active.iter().filter(|&&a| !a).count(),
+            broken_bonds: self.broken_bonds(),
             energy: self.energy(),
             max_relative_energy_error,
             history,

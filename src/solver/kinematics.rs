@@ -6,11 +6,13 @@ use super::material::Material;
 use super::reference::ReferencePair;
 use super::tensor::{Mat3, Vec3, scale};
 
-/// F_i = I + [-Σ_j V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j V_j (v_j - v_i) ⊗ g_ij] B_i
-/// (PHYSICS.md §1.3). Both are exact for affine fields whatever the positive volumes V_j.
+/// F_i = I + [-Σ_j s_ij V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j s_ij V_j (v_j - v_i) ⊗ g_ij] B_i
+/// (PHYSICS.md §1.3), s_ij the bond weights. Both are exact for affine fields whatever the positive
+/// weights s_ij V_j, as long as B_i was built from the same weights.
 pub fn deformation_gradient(
     i: usize,
     pairs: &[ReferencePair],
+    bonds: &[f64],
     volume: &[f64],
     position: &[Vec3],
     velocity: &[Vec3],
@@ -21,9 +23,9 @@ pub fn deformation_gradient(
     // into the weight; written out so that the loop compiles to straight multiply-adds.
     let mut du_g = [[0.0; 3]; 3];
     let mut dv_g = [[0.0; 3]; 3];
-    for p in pairs {
+    for (p, &bond) in pairs.iter().zip(bonds) {
         let j = p.j as usize;
-        let weighted = scale(-volume[j] * p.dw_over_r, p.dx0);
+        let weighted = scale(-volume[j] * bond * p.dw_over_r, p.dx0);
         let (xj, vj) = (position[j], velocity[j]);
         // u_j - u_i = (x_j - x_i) - X_ij
         let du = [xj[0] - xi[0] - p.dx0[0], xj[1] - xi[1] - p.dx0[1], xj[2] - xi[2] - p.dx0[2]];
@@ -89,7 +91,10 @@ pub fn update_material_point(
     band_width: f64,
     dt: f64,
 ) -> StressState {
-    let failed = StressState { deformation_gradient: f, det_f: f64::NAN, pk1_corrected: Mat3::ZERO };
+    // A non-finite F means the state itself diverged (NaN); a finite F without a polar decomposition
+    // is an inverted particle, reported through its det F (<= 0) so that it is deleted.
+    let det_f = if f.is_finite() { f.determinant().min(0.0) } else { f64::NAN };
+    let failed = StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
     let Some((rotation, stretch)) = f.polar_decomposition() else {
         return failed;
     };

@@ -61,14 +61,19 @@ impl ReferencePairs {
     }
 }
 
-/// K_i = -Σ_j V_j X_ij ⊗ g_ij: the moment matrix whose inverse corrects the kernel gradient so that
+/// Intact bonds: every pair at full weight.
+pub fn intact_bonds(pairs: &ReferencePairs) -> Vec<Vec<f64>> {
+    (0..pairs.offsets.len() - 1).map(|i| vec![1.0; pairs.of(i).len()]).collect()
+}
+
+/// K_i = -Σ_j s_ij V_j X_ij ⊗ g_ij, s_ij the bond weight: the moment matrix whose inverse corrects the kernel gradient so that
 /// the deformation gradient is exact for affine motion whatever the volumes V_j (and whatever
 /// rounding the stored g_ij carries, since F uses the same g_ij). Accumulated in the same order and
 /// form as `kinematics::deformation_gradient`.
-pub fn shape_matrix(pairs: &[ReferencePair], volume: &[f64]) -> Mat3 {
+pub fn shape_matrix(pairs: &[ReferencePair], bonds: &[f64], volume: &[f64]) -> Mat3 {
     let mut k = [[0.0; 3]; 3];
-    for p in pairs {
-        let weighted = scale(-volume[p.j as usize] * p.dw_over_r, p.dx0);
+    for (p, &bond) in pairs.iter().zip(bonds) {
+        let weighted = scale(-volume[p.j as usize] * bond * p.dw_over_r, p.dx0);
         for (row, x) in k.iter_mut().zip(p.dx0) {
             for (v, g) in row.iter_mut().zip(weighted) {
                 *v += x * g;
@@ -80,12 +85,17 @@ pub fn shape_matrix(pairs: &[ReferencePair], volume: &[f64]) -> Mat3 {
 
 /// B_i for every particle: K_i^-1 with correction, I without. Fails with the first particle whose
 /// neighbourhood is degenerate (K_i singular: all partners in a plane or none at all).
-pub fn shape_inverses(pairs: &ReferencePairs, volume: &[f64], correction: bool) -> Result<Vec<Mat3>, usize> {
+pub fn shape_inverses(
+    pairs: &ReferencePairs,
+    bonds: &[Vec<f64>],
+    volume: &[f64],
+    correction: bool,
+) -> Result<Vec<Mat3>, usize> {
     let n = volume.len();
     if !correction {
         return Ok(vec![Mat3::IDENTITY; n]);
     }
     let inverses: Vec<Option<Mat3>> =
-        (0..n).into_par_iter().map(|i| shape_matrix(pairs.of(i), volume).inverse()).collect();
+        (0..n).into_par_iter().map(|i| shape_matrix(pairs.of(i), &bonds[i], volume).inverse()).collect();
     inverses.into_iter().enumerate().map(|(i, b)| b.ok_or(i)).collect()
 }

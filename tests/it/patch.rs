@@ -4,7 +4,7 @@
 use heterosph::solver::kernel::{Kernel, KernelKind};
 use heterosph::solver::kinematics::deformation_gradient;
 use heterosph::solver::neighbours::NeighbourList;
-use heterosph::solver::reference::{ReferencePairs, shape_inverses};
+use heterosph::solver::reference::{ReferencePairs, intact_bonds, shape_inverses};
 use heterosph::solver::tensor::{Mat3, Vec3, add};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -34,10 +34,13 @@ fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
         let kernel = Kernel::new(kind, 1.2 * spacing);
         let neighbours = NeighbourList::build(&reference, kernel.support());
         let pairs = ReferencePairs::build(&reference, &neighbours, &kernel);
-        let b = shape_inverses(&pairs, &volume, true).unwrap();
+        // Random bond weights too, as damage leaves them: F stays exact for any positive weights.
+        let mut bonds = intact_bonds(&pairs);
+        bonds.iter_mut().flatten().for_each(|s| *s = 0.05 + 0.95 * rng.random::<f64>());
+        let b = shape_inverses(&pairs, &bonds, &volume, true).unwrap();
         let mut worst = (0.0f64, 0.0f64);
         for (i, b_i) in b.iter().enumerate() {
-            let (f, f_rate) = deformation_gradient(i, pairs.of(i), &volume, &position, &velocity, b_i);
+            let (f, f_rate) = deformation_gradient(i, pairs.of(i), &bonds[i], &volume, &position, &velocity, b_i);
             worst.0 = worst.0.max((f - (Mat3::IDENTITY + a)).norm());
             worst.1 = worst.1.max((f_rate - rate).norm() / rate.norm());
         }
@@ -65,11 +68,13 @@ fn uncorrected_gradient_is_exact_only_in_the_uniform_interior() {
     let position: Vec<Vec3> = reference.iter().map(|&x| add(x, a.mul_vec(x))).collect();
     let kernel = Kernel::new(KernelKind::CubicSpline, 1.2 * spacing);
     let pairs = ReferencePairs::build(&reference, &NeighbourList::build(&reference, kernel.support()), &kernel);
-    let b = shape_inverses(&pairs, &volume, false).unwrap();
+    let bonds = intact_bonds(&pairs);
+    let b = shape_inverses(&pairs, &bonds, &volume, false).unwrap();
     let zero = vec![[0.0; 3]; reference.len()];
     let centre = 4 * 81 + 4 * 9 + 4;
-    let (f_centre, _) = deformation_gradient(centre, pairs.of(centre), &volume, &position, &zero, &b[centre]);
-    let (f_corner, _) = deformation_gradient(0, pairs.of(0), &volume, &position, &zero, &b[0]);
+    let (f_centre, _) =
+        deformation_gradient(centre, pairs.of(centre), &bonds[centre], &volume, &position, &zero, &b[centre]);
+    let (f_corner, _) = deformation_gradient(0, pairs.of(0), &bonds[0], &volume, &position, &zero, &b[0]);
     // In the interior the lattice sum Σ V (-W'/R) X X is I to the kernel's discretisation error (~1 %).
     assert!((f_centre - (Mat3::IDENTITY + a)).norm() < 0.02 * a.norm());
     // At a corner a third of the neighbourhood is missing: the uncorrected F is far off.
