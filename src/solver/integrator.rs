@@ -416,9 +416,11 @@ impl Simulation {
         if let Some(i) = self.det_f.iter().position(|d| d.is_nan()) {
             return Err(format!("non-finite state at particle {i}, t = {:.6e} s", self.time + dt));
         }
-        let max_speed = self.velocity.iter().map(|v| dot(*v, *v)).fold(0.0, f64::max).sqrt();
-        if !(max_speed <= self.speed_bound) {
-            let i = self.velocity.iter().position(|v| !(dot(*v, *v).sqrt() <= self.speed_bound)).unwrap_or(0);
+        let too_fast = |v: &Vec3| {
+            let speed = dot(*v, *v).sqrt();
+            speed.is_nan() || speed > self.speed_bound
+        };
+        if let Some(i) = self.velocity.iter().position(too_fast) {
             return Err(format!(
                 "particle {i} at t = {:.6e} s moves at {:.4e} m/s, beyond the bound {:.4e} m/s",
                 self.time + dt,
