@@ -7,13 +7,16 @@
 //! scene file (TOML) -> scene::Scene::load     parse, validate once          [errors name file, key, expected]
 //!                   -> Scene::setup           lattice, weights, boundary sets
 //!                   -> solver::Simulation     TLSPH time loop -> RunSummary (history, energy, timings)
-//!                   -> cli::simulate          result.json, history.csv (atomic writes)
-//! later: campaign (plan, store, resume), heterogeneity (mass fields), metrics, stats, export (polars)
+//!                   -> metrics::evaluate      residual velocity, damage, cracks, symmetry
+//!                   -> cli::simulate          result.json, history.csv (atomic writes), damage.png (export)
+//! later: campaign (plan, store, resume), heterogeneity (mass fields), stats, export (polars)
 //! ```
 //!
 //! `run` holds the thread budget: one rayon pool per command, shared by the loops inside a run.
 
 pub mod cli;
+pub mod export;
+pub mod metrics;
 pub mod run;
 pub mod scene;
 pub mod solver;

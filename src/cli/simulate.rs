@@ -1,6 +1,7 @@
 //! `heterosph simulate SCENE.toml [--out DIR] [--threads N]`: one run of one scene.
 
 use super::Outcome;
+use crate::metrics::{self, Metrics};
 use crate::scene::Scene;
 use crate::solver::{RunSummary, Simulation, StopReason};
 use anyhow::{Context, Result};
@@ -32,6 +33,7 @@ struct ResultFile<'a> {
     setup_wall_time_s: f64,
     #[serde(flatten)]
     summary: &'a RunSummary,
+    metrics: &'a Metrics,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -44,11 +46,16 @@ pub fn run(args: Args) -> Result<Outcome> {
     let setup = scene.setup();
     let particles = setup.body.position.len();
     eprintln!("{}: {particles} particles, end time {:e} s", scene.name, scene.numerics.end_time);
-    let (setup_wall_time_s, summary) = crate::run::with_threads(args.threads, || -> Result<(f64, RunSummary)> {
-        let started = std::time::Instant::now();
-        let sim = Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
-        Ok((started.elapsed().as_secs_f64(), sim.run()))
-    })??;
+    let (setup_wall_time_s, summary, metrics) =
+        crate::run::with_threads(args.threads, || -> Result<(f64, RunSummary, Metrics)> {
+            let started = std::time::Instant::now();
+            let mut sim =
+                Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
+            let setup_time = started.elapsed().as_secs_f64();
+            let summary = sim.run();
+            let metrics = metrics::evaluate(&scene, &sim, &summary);
+            Ok((setup_time, summary, metrics))
+        })??;
     let result = ResultFile {
         tool: "heterosph",
         version: env!("CARGO_PKG_VERSION"),
@@ -57,7 +64,11 @@ pub fn run(args: Args) -> Result<Outcome> {
         scene: &scene.file,
         setup_wall_time_s,
         summary: &summary,
+        metrics: &metrics,
     };
+    let picture = out.join("damage.png");
+    crate::export::damage_map::write_damage_maps(&picture, &scene.lattice, &metrics.damage_field)
+        .with_context(|| format!("cannot write {}", picture.display()))?;
     write_atomically(&out.join("history.csv"), history_csv(&summary).as_bytes())?;
     let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
     write_atomically(&out.join("result.json"), json.as_bytes())?;
@@ -75,8 +86,20 @@ pub fn run(args: Args) -> Result<Outcome> {
         summary.stop_reason
     );
     eprintln!("wrote {}", out.display());
+    if let Some(p) = &metrics.projectile {
+        let d = &metrics.damage;
+        eprintln!(
+            "{}: residual velocity {:.1} m/s (perforated: {}); damaged fraction {:.4}; cracks {}; asymmetry index {:.4}",
+            scene.name,
+            p.residual_velocity_m_s,
+            p.perforated,
+            d.damaged_fraction_1,
+            d.crack_count,
+            metrics.symmetry.asymmetry_index
+        );
+    }
     Ok(match summary.stop_reason {
-        StopReason::EndTime => Outcome::Ok,
+        StopReason::EndTime | StopReason::ProjectileExited => Outcome::Ok,
         StopReason::Diverged(_) => Outcome::Failed,
     })
 }

@@ -47,9 +47,16 @@ pub enum SetupError {
 pub enum StopReason {
     /// Reached the scene's end time.
     EndTime,
+    /// The projectile left the block, its contact force stayed zero and the damage stopped
+    /// changing over the settling window.
+    ProjectileExited,
     /// The state became unphysical; the detail says how.
     Diverged(String),
 }
+
+/// History samples over which an exited projectile must stay free and the damage settled before a
+/// run stops early.
+pub const SETTLING_SAMPLES: usize = 10;
 
 /// One row of the time history.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -296,6 +303,11 @@ impl Simulation {
 
     pub fn mass(&self) -> &[f64] {
         &self.mass
+    }
+
+    /// Reference volumes V_i (m^3).
+    pub fn volume(&self) -> &[f64] {
+        &self.volume
     }
 
     /// Cauchy stress of particle i in the current frame (Pa, tension positive).
@@ -659,6 +671,30 @@ impl Simulation {
             .sqrt()
     }
 
+    fn total_damage(&self) -> f64 {
+        self.damage().sum()
+    }
+
+    /// True when the last SETTLING_SAMPLES samples show the projectile out of contact and moving
+    /// away (beyond the rear or back from the front) and the summed damage unchanged.
+    fn projectile_has_left(&self, history: &[HistorySample], damage: &[f64]) -> bool {
+        let Some(p) = &self.projectile else {
+            return false;
+        };
+        if history.len() <= SETTLING_SAMPLES {
+            return false;
+        }
+        let recent = &history[history.len() - SETTLING_SAMPLES..];
+        let free = recent.iter().all(|s| s.projectile.is_some_and(|q| q.contact_force_n == [0.0; 3]));
+        let lowest = self.reference_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+        let axial = dot(p.body.velocity, p.body.axis);
+        let beyond_rear = p.body.tip[2] < lowest && axial > 0.0;
+        // Settled: the summed damage grew by less than 1e-6 of itself over the window.
+        let window = &damage[damage.len() - SETTLING_SAMPLES..];
+        let settled = window[window.len() - 1] - window[0] <= 1e-6 * window[window.len() - 1];
+        free && (beyond_rear || axial < 0.0) && settled
+    }
+
     pub fn sample(&self) -> HistorySample {
         HistorySample {
             time_s: self.time,
@@ -671,15 +707,17 @@ impl Simulation {
         }
     }
 
-    /// Runs to the end time, sampling the history every output interval. An energy balance off by
-    /// more than half the energy in the system counts as divergence.
-    pub fn run(mut self) -> RunSummary {
+    /// Runs to the end time, sampling the history every output interval, or stops early once the
+    /// projectile has left (see `StopReason::ProjectileExited`). An energy balance off by more than
+    /// half the energy in the system counts as divergence.
+    pub fn run(&mut self) -> RunSummary {
         let started = Instant::now();
         let end = self.numerics.end_time;
         let interval = self.numerics.output_interval;
         let mut history = vec![self.sample()];
         let mut next_output = interval;
         let mut stop_reason = StopReason::EndTime;
+        let mut damage_history = vec![self.total_damage()];
         // The last step lands on or just past the end time; the 1e-9 margin keeps a round-off
         // remainder from adding one more step.
         while self.time < end * (1.0 - 1e-9) {
@@ -692,6 +730,11 @@ impl Simulation {
                 history.push(sample);
                 while next_output <= self.time * (1.0 + 1e-9) {
                     next_output += interval;
+                }
+                damage_history.push(self.total_damage());
+                if self.projectile_has_left(&history, &damage_history) {
+                    stop_reason = StopReason::ProjectileExited;
+                    break;
                 }
                 let error = sample.energy.relative_error();
                 if !error.is_finite() || error > 0.5 {

@@ -6,6 +6,7 @@ mod contact;
 mod determinism;
 mod elastic;
 mod kernel;
+mod metrics;
 mod neighbours;
 mod patch;
 mod scene_files;

@@ -1,0 +1,209 @@
+//! Per-run measures computed from a finished run (PHYSICS.md §5): the projectile's residual
+//! velocity, the damage field and its statistics, crater and spall areas, the crack count and the
+//! crack symmetry. Pure functions of the final state; no I/O.
+
+mod symmetry;
+
+use crate::scene::{Lattice, Scene};
+use crate::solver::tensor::{dot, sub};
+use crate::solver::{RunSummary, Simulation};
+use serde::Serialize;
+pub use symmetry::{AngularSpectrum, SymmetryIndices, angular_spectrum, indices as symmetry_indices};
+
+/// A particle counts as cracked at this damage (or when deleted).
+pub const CRACKED_DAMAGE: f64 = 0.9;
+/// Smallest connected set of cracked particles counted as a crack.
+pub const MIN_CRACK_PARTICLES: usize = 5;
+
+/// What the projectile did.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ProjectileOutcome {
+    pub impact_velocity_m_s: f64,
+    /// Speed along the flight axis at the end (negative when it bounced back).
+    pub final_axial_velocity_m_s: f64,
+    /// Whether the tip passed the rear face still moving forward.
+    pub perforated: bool,
+    /// The final axial speed if perforated, else 0.
+    pub residual_velocity_m_s: f64,
+    /// Last time the contact force was non-zero, if the projectile left the block (s).
+    pub exit_time_s: Option<f64>,
+    /// Largest deceleration along the axis (m/s^2).
+    pub peak_deceleration_m_s2: f64,
+}
+
+/// Damage statistics of the block at the output time.
+#[derive(Clone, Debug, Serialize)]
+pub struct DamageMeasures {
+    /// Volume fraction of cracked particles (D >= 0.9 or deleted).
+    pub damaged_fraction_1: f64,
+    /// Volume-weighted mean damage.
+    pub mean_damage_1: f64,
+    /// Cracked volume fraction per particle layer, front (impact face) to rear.
+    pub layer_damaged_fraction_1: Vec<f64>,
+    /// Projected area of front-face columns that are cracked or ejected (m^2), and its diameter.
+    pub front_crater_area_m2: f64,
+    pub front_crater_diameter_m: f64,
+    /// The same on the rear face (spall, scab).
+    pub rear_spall_area_m2: f64,
+    pub rear_spall_diameter_m: f64,
+    /// Connected sets (6-neighbour lattice) of cracked particles with at least MIN_CRACK_PARTICLES.
+    pub crack_count: usize,
+    pub largest_crack_particles: usize,
+    pub deleted_particles: usize,
+}
+
+/// Everything `result.json` reports about one run besides the solver's own summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    pub projectile: Option<ProjectileOutcome>,
+    pub damage: DamageMeasures,
+    pub symmetry: SymmetryIndices,
+    pub angular_spectrum: Option<AngularSpectrum>,
+    /// The damage field D at the output time, in particle order (see `lattice_counts`).
+    pub damage_field: Vec<f64>,
+    /// Particles along x, y, z; particle (ix, iy, iz) is index ix + nx (iy + ny iz).
+    pub lattice_counts: [usize; 3],
+}
+
+pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metrics {
+    let lattice = &scene.lattice;
+    let damage: Vec<f64> = sim.damage().collect();
+    let projectile = projectile_outcome(scene, summary);
+    let centre = impact_centre(scene);
+    Metrics {
+        projectile,
+        damage: damage_measures(lattice, &damage, sim),
+        symmetry: symmetry_indices(lattice, &damage),
+        angular_spectrum: scene.projectile.map(|p| angular_spectrum(lattice, &damage, centre, 2.0 * p.shape.radius)),
+        damage_field: damage,
+        lattice_counts: lattice.counts,
+    }
+}
+
+/// Where the projectile's axis meets the front face, in (x, y) (m).
+fn impact_centre(scene: &Scene) -> [f64; 2] {
+    let l = &scene.lattice;
+    let offset = scene.projectile.map_or([0.0; 2], |p| p.aim_offset);
+    [0, 1].map(|a| l.origin[a] + 0.5 * l.counts[a] as f64 * l.spacing + offset[a])
+}
+
+fn projectile_outcome(scene: &Scene, summary: &RunSummary) -> Option<ProjectileOutcome> {
+    let spec = scene.projectile?;
+    let axis = {
+        let (s, c) = spec.obliquity_rad.sin_cos();
+        [s, 0.0, -c]
+    };
+    let samples: Vec<_> = summary.history.iter().filter_map(|h| h.projectile.map(|p| (h.time_s, p))).collect();
+    let (_, last) = *samples.last()?;
+    let axial = dot(last.velocity_m_s, axis);
+    let rear_face = scene.lattice.origin[2];
+    let perforated = axial > 0.0 && last.tip_m[2] < rear_face;
+    let exit_time_s = samples.iter().rev().find(|(_, p)| p.contact_force_n != [0.0; 3]).map(|(t, _)| *t);
+    let peak_deceleration_m_s2 =
+        samples.iter().map(|(_, p)| -dot(p.contact_force_n, axis) / spec.mass).fold(0.0, f64::max);
+    let left = perforated || axial < 0.0;
+    Some(ProjectileOutcome {
+        impact_velocity_m_s: spec.speed,
+        final_axial_velocity_m_s: axial,
+        perforated,
+        residual_velocity_m_s: if perforated { axial } else { 0.0 },
+        exit_time_s: if left { exit_time_s } else { None },
+        peak_deceleration_m_s2,
+    })
+}
+
+fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> DamageMeasures {
+    let [nx, ny, nz] = lattice.counts;
+    let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
+    let volume = sim.volume();
+    let total: f64 = volume.iter().sum();
+    let damaged_fraction_1 = cracked.iter().zip(volume).filter(|(c, _)| **c).map(|(_, v)| v).sum::<f64>() / total;
+    let mean_damage_1 = damage.iter().zip(volume).map(|(d, v)| d * v).sum::<f64>() / total;
+    // Layers from the front (z_max, struck) to the rear (z_min).
+    let layer_damaged_fraction_1 = (0..nz)
+        .map(|k| {
+            let iz = nz - 1 - k;
+            let (mut hit, mut all) = (0.0, 0.0);
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let i = lattice.index([ix, iy, iz]);
+                    all += volume[i];
+                    if cracked[i] {
+                        hit += volume[i];
+                    }
+                }
+            }
+            hit / all
+        })
+        .collect();
+    // A face column is cratered when its face particle is cracked or has moved off by a spacing.
+    let reference = sim.reference_position();
+    let position = sim.position();
+    let face_area = |iz: usize| {
+        let mut columns = 0;
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let i = lattice.index([ix, iy, iz]);
+                let u = sub(position[i], reference[i]);
+                if cracked[i] || dot(u, u) > lattice.spacing * lattice.spacing {
+                    columns += 1;
+                }
+            }
+        }
+        columns as f64 * lattice.spacing * lattice.spacing
+    };
+    let diameter = |area: f64| (4.0 * area / std::f64::consts::PI).sqrt();
+    let (front, rear) = (face_area(nz - 1), face_area(0));
+    let (crack_count, largest_crack_particles) = crack_components(lattice, &cracked);
+    DamageMeasures {
+        damaged_fraction_1,
+        mean_damage_1,
+        layer_damaged_fraction_1,
+        front_crater_area_m2: front,
+        front_crater_diameter_m: diameter(front),
+        rear_spall_area_m2: rear,
+        rear_spall_diameter_m: diameter(rear),
+        crack_count,
+        largest_crack_particles,
+        deleted_particles: sim.active().iter().filter(|&&a| !a).count(),
+    }
+}
+
+/// Connected components of cracked particles on the 6-neighbour lattice (union-find): the number of
+/// components with at least MIN_CRACK_PARTICLES particles, and the largest size.
+pub fn crack_components(lattice: &Lattice, cracked: &[bool]) -> (usize, usize) {
+    let n = cracked.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for i in 0..n {
+        if !cracked[i] {
+            continue;
+        }
+        let c = lattice.cell(i);
+        for a in 0..3 {
+            if c[a] + 1 < lattice.counts[a] {
+                let mut next = c;
+                next[a] += 1;
+                let j = lattice.index(next);
+                if cracked[j] {
+                    let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                    if ri != rj {
+                        parent[ri.max(rj)] = ri.min(rj);
+                    }
+                }
+            }
+        }
+    }
+    let mut size = vec![0usize; n];
+    for (i, _) in cracked.iter().enumerate().filter(|(_, c)| **c) {
+        let r = root(&mut parent, i);
+        size[r] += 1;
+    }
+    (size.iter().filter(|&&s| s >= MIN_CRACK_PARTICLES).count(), size.iter().copied().max().unwrap_or(0))
+}

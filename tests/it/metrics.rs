@@ -1,0 +1,109 @@
+//! Per-run metrics on fields with known answers: crack components, D4 asymmetry indices and the
+//! angular spectrum; and the coarse paper target end to end (energy balance, perforation, symmetry).
+
+use crate::support::repo_path;
+use heterosph::metrics::{self, crack_components};
+use heterosph::scene::{Lattice, Scene};
+use heterosph::solver::{Simulation, StopReason};
+
+fn square(n: usize, nz: usize) -> Lattice {
+    Lattice { origin: [0.0; 3], counts: [n, n, nz], spacing: 0.01 }
+}
+
+#[test]
+fn crack_components_count_connected_sets_of_at_least_five() {
+    let lattice = square(12, 3);
+    let mut cracked = vec![false; lattice.len()];
+    let mut mark = |c: [usize; 3]| cracked[lattice.index(c)] = true;
+    (0..6).for_each(|x| mark([x, 0, 0])); // a line of 6
+    (0..2).for_each(|y| (0..2).for_each(|z| mark([10, y, z]))); // a block of 4: too small
+    (0..5).for_each(|z| {
+        if z < 3 {
+            mark([5, 8, z])
+        }
+    }); // 3 in a column: too small
+    (0..5).for_each(|y| mark([0, 6 + y.min(4), 2])); // an L...
+    mark([1, 10, 2]); // ...of 6 with its foot
+    let (count, largest) = crack_components(&lattice, &cracked);
+    assert_eq!((count, largest), (2, 6));
+}
+
+#[test]
+fn asymmetry_is_zero_for_a_d4_pattern_and_one_for_a_quadrant() {
+    let lattice = square(10, 2);
+    let radial: Vec<f64> = (0..lattice.len())
+        .map(|i| {
+            let [x, y, z] = lattice.cell(i);
+            let (dx, dy) = (x as f64 - 4.5, y as f64 - 4.5);
+            (-(dx * dx + dy * dy) / 8.0).exp() * (1.0 + z as f64)
+        })
+        .collect();
+    let s = metrics::symmetry_indices(&lattice, &radial);
+    // The pattern maps onto itself exactly under every element, so every index is exactly 0.
+    assert_eq!(s.asymmetry_index, 0.0, "{s:?}");
+    let quadrant: Vec<f64> = (0..lattice.len())
+        .map(|i| {
+            let [x, y, _] = lattice.cell(i);
+            if x < 5 && y < 5 { 1.0 } else { 0.0 }
+        })
+        .collect();
+    let q = metrics::symmetry_indices(&lattice, &quadrant);
+    assert_eq!((q.mirror_x, q.mirror_y, q.rotation_180), (1.0, 1.0, 1.0));
+    // The quadrant is its own mirror image in the diagonal.
+    assert_eq!(q.mirror_diagonal, Some(0.0));
+}
+
+#[test]
+fn angular_spectrum_separates_fourfold_from_one_sided_damage() {
+    let lattice = square(60, 1);
+    let centre = [0.3, 0.3];
+    let pattern = |keep: &dyn Fn(f64, f64) -> bool| -> Vec<f64> {
+        (0..lattice.len())
+            .map(|i| {
+                let p = lattice.position(lattice.cell(i));
+                if keep(p[0] - centre[0], p[1] - centre[1]) { 1.0 } else { 0.0 }
+            })
+            .collect()
+    };
+    // Four radial rays along the axes: invariant under the 90° rotation about the centre.
+    let cross = pattern(&|dx, dy| dx.abs() < 0.011 || dy.abs() < 0.011);
+    let s = metrics::angular_spectrum(&lattice, &cross, centre, 0.02);
+    // The profile repeats every 18 of the 72 bins up to points on bin edges: > 0.98 of the power.
+    assert!(s.fourfold_fraction_1 > 0.98, "{s:?}");
+    assert_eq!(s.radial_crack_count, 4);
+    let one_ray = pattern(&|dx, dy| dx > 0.0 && dy.abs() < 0.011);
+    let r = metrics::angular_spectrum(&lattice, &one_ray, centre, 0.02);
+    assert!(r.mode1_fraction_1 > 0.02 && r.fourfold_fraction_1 < 0.5, "{r:?}");
+    assert_eq!(r.radial_crack_count, 1);
+}
+
+#[test]
+fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_damage() {
+    // The paper target at 10 mm (45 x 45 x 5 particles): the same physics, 8x fewer particles.
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
+        .unwrap()
+        .replace("spacing_m = 0.005", "spacing_m = 0.01");
+    let scene = Scene::parse(&text, std::path::Path::new("paper-target-coarse.toml")).unwrap();
+    let mut sim = Simulation::new(scene.setup()).unwrap();
+    let summary = sim.run();
+    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
+    let m = metrics::evaluate(&scene, &sim, &summary);
+    let p = m.projectile.unwrap();
+    println!(
+        "coarse paper target: {:?}, V_r {:.1} m/s, damaged {:.4}, cracks {}, A {:.2e}, energy error {:.3e}",
+        summary.stop_reason,
+        p.residual_velocity_m_s,
+        m.damage.damaged_fraction_1,
+        m.damage.crack_count,
+        m.symmetry.asymmetry_index,
+        summary.max_relative_energy_error
+    );
+    assert!(p.perforated && p.residual_velocity_m_s > 0.0 && p.residual_velocity_m_s < 500.0);
+    // The gate: the balance closes within 2 % of the initial kinetic energy, every term booked.
+    let e = summary.energy;
+    assert!(e.balance_error_j().abs() < 0.02 * e.initial_j, "{e:?}");
+    assert!(m.damage.damaged_fraction_1 > 0.0 && m.damage.crack_count >= 1);
+    // Normal impact at the centre of a homogeneous square plate is D4-symmetric; the solver's fixed
+    // summation order keeps the round-off asymmetry far below any physical one (1e-6).
+    assert!(m.symmetry.asymmetry_index < 1e-6, "{:?}", m.symmetry);
+}
