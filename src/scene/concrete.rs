@@ -1,5 +1,10 @@
 //! The `[material.concrete]` section: HJC constants (Holmquist, Johnson & Cook 1993, normalised by
 //! f_c), the crack band's f_t and G_F, and the rate caps; validated into `solver::Concrete`.
+//!
+//! The elastic constants come from `[material]` as K and G. The paper's Tab. 1 lists K = 14.15 GPa,
+//! G = 12.92 GPa and nu = 0.18, which are inconsistent: K and G imply nu = (3K - 2G) / (2(3K + G)) =
+//! 0.150 (nu = 0.18 with this G would need K = 15.88 GPa). We take K and G as given, since they fix
+//! the wave speeds, so the paper's concrete here has nu = 0.15 and E = 29.72 GPa.
 
 use super::{Invalid, invalid};
 use crate::solver::{Concrete, LinearElastic};

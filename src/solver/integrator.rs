@@ -172,6 +172,7 @@ pub struct Simulation {
     time: f64,
     steps: u64,
     dt: f64,
+    first_dt: Option<f64>,
 }
 
 impl Simulation {
@@ -267,6 +268,7 @@ impl Simulation {
             time: 0.0,
             steps: 0,
             dt: 0.0,
+            first_dt: None,
         };
         sim.apply_constraints();
         sim.velocity_estimate.clone_from(&sim.velocity);
@@ -389,6 +391,11 @@ impl Simulation {
         let dt = self.stable_time_step();
         if !(dt.is_finite() && dt > 0.0) {
             return Err(format!("time step {dt:e} s is not positive and finite"));
+        }
+        // A step a million times shorter than the first means the run can no longer finish.
+        let first = *self.first_dt.get_or_insert(dt);
+        if dt < 1e-6 * first {
+            return Err(format!("time step collapsed to {dt:e} s (first step {first:e} s)"));
         }
         self.dt = dt;
         let half = 0.5 * dt;

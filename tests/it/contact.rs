@@ -147,7 +147,8 @@ fn sphere_on_elastic_block_follows_hertz() {
     let force = 4.0 / 3.0 * e_star * radius.sqrt() * delta.powf(1.5);
     let duration = 2.94 * delta / v;
     let summary = Simulation::new(scene.setup()).unwrap().run();
-    assert_eq!(summary.stop_reason, StopReason::EndTime);
+    // The sphere bounces off, and the run stops once it has been free for the settling window.
+    assert_eq!(summary.stop_reason, StopReason::ProjectileExited);
     let contact: Vec<(f64, f64)> = summary
         .history
         .iter()
