@@ -16,6 +16,8 @@
 
 pub mod cli;
 pub mod export;
+pub mod heterogeneity;
+pub mod lattice;
 pub mod metrics;
 pub mod run;
 pub mod scene;

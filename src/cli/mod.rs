@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand. Exit codes: 0 all ok, 1 a run failed (its result is
 //! still written), 2 bad input or an I/O error.
 
+mod fields;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -15,8 +16,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run one scene and write result.json and history.csv.
+    /// Run one scene and write result.json, history.csv and damage.png.
     Simulate(simulate::Args),
+    /// Sample a scene's heterogeneity field and write its mass-factor maps.
+    Fields(fields::Args),
 }
 
 /// What a command ended with.
@@ -29,6 +32,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
+        Command::Fields(args) => fields::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

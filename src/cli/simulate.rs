@@ -67,7 +67,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         metrics: &metrics,
     };
     let picture = out.join("damage.png");
-    crate::export::damage_map::write_damage_maps(&picture, &scene.lattice, &metrics.damage_field)
+    crate::export::field_map::write_field_maps(&picture, &scene.lattice, &metrics.damage_field, (0.0, 1.0))
         .with_context(|| format!("cannot write {}", picture.display()))?;
     write_atomically(&out.join("history.csv"), history_csv(&summary).as_bytes())?;
     let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;

@@ -1,4 +1,4 @@
-//! Output files beside the solver's own: pictures of fields. (Parquet summaries arrive with the
-//! campaign issue.) Does not compute physics.
+//! Output files beside the solver's own: pictures of per-particle fields. (Parquet summaries arrive
+//! with the campaign issue.) Does not compute physics.
 
-pub mod damage_map;
+pub mod field_map;

@@ -16,6 +16,7 @@ pub struct SceneFile {
     #[serde(default)]
     pub boundary: Vec<BoundaryFile>,
     pub projectile: Option<super::projectile::ProjectileFile>,
+    pub heterogeneity: Option<super::heterogeneity::HeterogeneityFile>,
     #[serde(default)]
     pub contact: super::projectile::ContactFile,
     pub numerics: NumericsFile,

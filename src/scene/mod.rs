@@ -4,8 +4,10 @@
 
 pub mod concrete;
 pub mod file;
+pub mod heterogeneity;
 pub mod projectile;
 
+pub use crate::lattice::Lattice;
 use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Setup, tensor::Vec3};
 use file::{Axis, Face, SceneFile};
 use std::fmt::Debug;
@@ -38,45 +40,6 @@ fn invalid(key: impl Into<String>, value: impl Debug, expected: impl Into<String
     Invalid { key: key.into(), value: format!("{value:?}"), expected: expected.into() }
 }
 
-/// A regular cubic lattice: particle (ix, iy, iz) sits at origin + (i + 1/2) spacing and has
-/// index ix + nx (iy + ny iz).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Lattice {
-    pub origin: Vec3,
-    pub counts: [usize; 3],
-    /// Lattice spacing (m).
-    pub spacing: f64,
-}
-
-impl Lattice {
-    pub fn len(&self) -> usize {
-        self.counts.iter().product()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    pub fn index(&self, c: [usize; 3]) -> usize {
-        c[0] + self.counts[0] * (c[1] + self.counts[1] * c[2])
-    }
-
-    pub fn cell(&self, index: usize) -> [usize; 3] {
-        let (nx, ny) = (self.counts[0], self.counts[1]);
-        [index % nx, (index / nx) % ny, index / (nx * ny)]
-    }
-
-    pub fn position(&self, c: [usize; 3]) -> Vec3 {
-        [0, 1, 2].map(|a| self.origin[a] + (c[a] as f64 + 0.5) * self.spacing)
-    }
-
-    /// Whether a lattice cell lies within `layers` layers of a face.
-    pub fn on_face(&self, c: [usize; 3], face: Face, layers: usize) -> bool {
-        let a = face.axis();
-        if face.is_min() { c[a] < layers } else { c[a] + layers >= self.counts[a] }
-    }
-}
-
 /// A validated boundary set.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundarySet {
@@ -96,6 +59,7 @@ pub struct Scene {
     pub initial_velocity: Vec3,
     pub boundaries: Vec<BoundarySet>,
     pub projectile: Option<projectile::ProjectileSpec>,
+    pub heterogeneity: Option<crate::heterogeneity::FieldSpec>,
     pub numerics: Numerics,
     /// The file as read, for the record in result files.
     pub file: SceneFile,
@@ -151,23 +115,53 @@ impl Scene {
         check_boundary_conflicts(&boundaries, &lattice)?;
         let projectile =
             file.projectile.as_ref().map(|p| projectile::validate(p, &file.contact, &lattice)).transpose()?;
+        let heterogeneity =
+            file.heterogeneity.as_ref().map(|h| heterogeneity::validate(h, lattice.spacing)).transpose()?;
+        if let (Some(h), Material::LinearElastic(_)) = (&heterogeneity, &material)
+            && h.channel != crate::heterogeneity::Channel::Weights
+        {
+            return Err(invalid(
+                "[heterogeneity] channel",
+                h.channel,
+                "the strength channel needs a [material.concrete] section (an elastic body has no strength)",
+            ));
+        }
         let numerics = validate_numerics(&file.numerics)?;
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
-        Ok(Scene { name, lattice, material, initial_velocity, boundaries, projectile, numerics, file })
+        Ok(Scene { name, lattice, material, initial_velocity, boundaries, projectile, heterogeneity, numerics, file })
     }
 
-    /// The particles, weights, initial velocities and constraints the solver starts from.
+    /// The heterogeneity field of this scene, if it has one.
+    pub fn field(&self) -> Option<crate::heterogeneity::Field> {
+        self.heterogeneity.map(|spec| crate::heterogeneity::sample(&spec, &self.lattice))
+    }
+
+    /// The particles, weights, initial velocities and constraints the solver starts from, with the
+    /// heterogeneity field applied to the masses (and volumes, at constant density) or strengths.
     pub fn setup(&self) -> Setup {
+        use crate::heterogeneity::Channel;
         let lattice = &self.lattice;
         let n = lattice.len();
         let cell_volume = lattice.spacing.powi(3);
         let position = (0..n).map(|i| lattice.position(lattice.cell(i))).collect();
         let constraints = (0..n).filter_map(|i| self.constraint_of(i)).collect();
+        let density = self.material.elastic().density;
+        let mut mass = vec![density * cell_volume; n];
+        let mut strength_factor = vec![1.0; n];
+        if let (Some(spec), Some(field)) = (&self.heterogeneity, self.field()) {
+            if matches!(spec.channel, Channel::Weights | Channel::Both) {
+                mass.iter_mut().zip(&field.factor).for_each(|(m, f)| *m *= f);
+            }
+            if matches!(spec.channel, Channel::Strength | Channel::Both) {
+                strength_factor = field.factor;
+            }
+        }
         Setup {
             body: Body {
                 position,
-                mass: vec![self.material.elastic().density * cell_volume; n],
-                volume: vec![cell_volume; n],
+                volume: mass.iter().map(|m| m / density).collect(),
+                mass,
+                strength_factor,
                 velocity: vec![self.initial_velocity; n],
                 spacing: lattice.spacing,
                 constraints,
@@ -182,7 +176,7 @@ impl Scene {
         let c = self.lattice.cell(i);
         let mut out = Constraint { particle: i as u32, mask: [false; 3], velocity: [0.0; 3] };
         for b in &self.boundaries {
-            if b.faces.iter().any(|&f| self.lattice.on_face(c, f, b.layers)) {
+            if b.faces.iter().any(|&f| self.lattice.near_face(c, f.axis(), f.is_min(), b.layers)) {
                 for a in 0..3 {
                     if b.mask[a] {
                         out.mask[a] = true;
@@ -312,8 +306,8 @@ fn check_boundary_conflicts(sets: &[BoundarySet], lattice: &Lattice) -> Result<(
                     continue;
                 }
                 let shared = (0..lattice.len()).map(|i| lattice.cell(i)).find(|&c| {
-                    a.faces.iter().any(|&f| lattice.on_face(c, f, a.layers))
-                        && b.faces.iter().any(|&f| lattice.on_face(c, f, b.layers))
+                    a.faces.iter().any(|&f| lattice.near_face(c, f.axis(), f.is_min(), a.layers))
+                        && b.faces.iter().any(|&f| lattice.near_face(c, f.axis(), f.is_min(), b.layers))
                 });
                 if let Some(c) = shared {
                     return Err(invalid(

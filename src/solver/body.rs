@@ -18,6 +18,8 @@ pub struct Body {
     pub mass: Vec<f64>,
     /// Reference volumes V_i (m^3), the weights of the SPH sums.
     pub volume: Vec<f64>,
+    /// Factor on the tensile strength, f_c and G_F of each particle (1 without heterogeneity).
+    pub strength_factor: Vec<f64>,
     /// Initial velocities (m/s).
     pub velocity: Vec<Vec3>,
     /// Lattice spacing dx (m); the smoothing length is kappa * dx whatever the weights.

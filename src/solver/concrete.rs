@@ -140,6 +140,18 @@ impl Concrete {
         self.fracture_energy / (band_width * strength) - 0.5 * eps0
     }
 
+    /// The same concrete with f_t, f_c and G_F scaled by `factor` (the strength channel of the
+    /// heterogeneity); the crush pressure follows f_c.
+    pub fn scaled(&self, factor: f64) -> Concrete {
+        Concrete {
+            compressive_strength: self.compressive_strength * factor,
+            tensile_strength: self.tensile_strength * factor,
+            fracture_energy: self.fracture_energy * factor,
+            crush_pressure: self.crush_pressure * factor,
+            ..*self
+        }
+    }
+
     /// Advances one particle: `strain` is the unrotated Biot strain U - I, `rate` the unrotated rate of
     /// deformation, `det_f` = J, `band_width` the crack-band width h_c (m). Sets the nominal stress.
     pub fn update(&self, point: &mut MaterialPoint, strain: &Mat3, rate: &Mat3, det_f: f64, dt: f64, band_width: f64) {

@@ -157,6 +157,8 @@ pub struct Simulation {
     material_point: Vec<MaterialPoint>,
     /// Crack-band width h_c = V^(1/3) of each particle (m).
     crack_band: Vec<f64>,
+    /// Strength factor of each particle (the heterogeneity's strength channel).
+    strength_factor: Vec<f64>,
     deformation_gradient: Vec<Mat3>,
     /// det F per particle; NaN where the polar decomposition failed.
     det_f: Vec<f64>,
@@ -203,8 +205,14 @@ impl Simulation {
         if let Material::Concrete(c) = &material {
             let strongest = c.tensile_strength * c.tensile_rate_factor(f64::INFINITY);
             let limit_m = 2.0 * c.youngs_modulus() * c.fracture_energy / (strongest * strongest);
-            if let Some(particle) = crack_band.iter().position(|&h| h >= limit_m) {
-                return Err(SetupError::CrackBandTooWide { particle, width_m: crack_band[particle], limit_m });
+            // A strength factor s scales f_t and G_F alike, so the limit scales with 1 / s.
+            let limit = |i: usize| limit_m / body.strength_factor[i];
+            if let Some(particle) = (0..n).find(|&i| crack_band[i] >= limit(i)) {
+                return Err(SetupError::CrackBandTooWide {
+                    particle,
+                    width_m: crack_band[particle],
+                    limit_m: limit(particle),
+                });
             }
         }
         let counts = (0..n).map(|i| neighbours.of(i).len());
@@ -250,6 +258,7 @@ impl Simulation {
             force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
             crack_band,
+            strength_factor: body.strength_factor,
             deformation_gradient: vec![Mat3::IDENTITY; n],
             det_f: vec![1.0; n],
             pk1_corrected: vec![Mat3::ZERO; n],
@@ -579,6 +588,7 @@ impl Simulation {
         let (pairs, volume, x, v_half, b) =
             (&self.pairs, &self.volume, &self.position, &self.velocity, &self.shape_inverse);
         let (material, crack_band, bonds, active) = (&self.material, &self.crack_band, &self.bonds, &self.active);
+        let strength = &self.strength_factor;
         (&mut self.material_point, &mut self.deformation_gradient, &mut self.det_f, &mut self.pk1_corrected)
             .into_par_iter()
             .enumerate()
@@ -588,7 +598,8 @@ impl Simulation {
                     return;
                 }
                 let (f, f_rate) = deformation_gradient(i, pairs.of(i), &bonds[i], volume, x, v_half, &b[i]);
-                let state = update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], dt);
+                let state =
+                    update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], strength[i], dt);
                 (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);
             });
     }

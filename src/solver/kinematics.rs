@@ -89,6 +89,7 @@ pub fn update_material_point(
     shape_inverse: &Mat3,
     reference_volume: f64,
     band_width: f64,
+    strength: f64,
     dt: f64,
 ) -> StressState {
     // A non-finite F means the state itself diverged (NaN); a finite F without a polar decomposition
@@ -105,7 +106,7 @@ pub fn update_material_point(
     let velocity_gradient = f_rate.matmul(&f_inv);
     let rate = rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&rotation);
     let old_stress = point.stress;
-    material.update(point, &(stretch - Mat3::IDENTITY), &rate, det_f, dt, band_width);
+    material.update(point, &(stretch - Mat3::IDENTITY), &rate, det_f, dt, band_width, strength);
     point.internal_energy += dt * det_f * reference_volume * ((old_stress + point.stress) * 0.5).contract(&rate);
     let cauchy = rotation.matmul(&point.stress).matmul(&rotation.transpose());
     let pk1 = cauchy.matmul(&f_inv.transpose()) * det_f;

@@ -25,14 +25,25 @@ impl Material {
     }
 
     /// Advances one particle's stress over dt; `strain` is U - I, `rate` the unrotated rate of
-    /// deformation, `band_width` the crack-band width (m).
-    pub fn update(&self, point: &mut MaterialPoint, strain: &Mat3, rate: &Mat3, det_f: f64, dt: f64, band_width: f64) {
+    /// deformation, `band_width` the crack-band width (m), `strength` the particle's strength factor.
+    #[allow(clippy::too_many_arguments)] // one particle's inputs, each a different field
+    pub fn update(
+        &self,
+        point: &mut MaterialPoint,
+        strain: &Mat3,
+        rate: &Mat3,
+        det_f: f64,
+        dt: f64,
+        band_width: f64,
+        strength: f64,
+    ) {
         match self {
             Material::LinearElastic(e) => {
                 point.stress = e.update_stress(&point.stress, rate, dt);
                 point.effective_stress = point.stress;
             }
-            Material::Concrete(c) => c.update(point, strain, rate, det_f, dt, band_width),
+            Material::Concrete(c) if strength == 1.0 => c.update(point, strain, rate, det_f, dt, band_width),
+            Material::Concrete(c) => c.scaled(strength).update(point, strain, rate, det_f, dt, band_width),
         }
     }
 }

@@ -5,6 +5,7 @@ mod concrete;
 mod contact;
 mod determinism;
 mod elastic;
+mod heterogeneity;
 mod kernel;
 mod metrics;
 mod neighbours;

@@ -1,6 +1,7 @@
-//! Damage maps as PNG: front face, mid-depth section and rear face of the block side by side, with
-//! the x-z section through the centre below and a colour bar (damage 0 at the bottom, 1 at the top)
-//! on the right. Each particle is a square of pixels; x runs right, y up (z up in the section).
+//! Maps of a per-particle field as PNG: the front face, the mid-depth section and the rear face of
+//! the block side by side, the x-z section through the centre below, and a colour bar (the low end of
+//! the range at the bottom) on the right. Each particle is a square of pixels; x runs right, y up (z
+//! up in the section).
 
 use crate::scene::Lattice;
 use std::io::BufWriter;
@@ -54,10 +55,12 @@ impl Canvas {
     }
 }
 
-/// Writes `path`: the damage field (one value per particle, lattice order) as four maps.
-pub fn write_damage_maps(path: &Path, lattice: &Lattice, damage: &[f64]) -> std::io::Result<()> {
+/// Writes `path`: a field (one value per particle, lattice order) as four maps, coloured linearly
+/// over `range` (low, high).
+pub fn write_field_maps(path: &Path, lattice: &Lattice, values: &[f64], range: (f64, f64)) -> std::io::Result<()> {
     let [nx, ny, nz] = lattice.counts;
-    let d = |ix: usize, iy: usize, iz: usize| damage[lattice.index([ix, iy, iz])];
+    let span = if range.1 > range.0 { range.1 - range.0 } else { 1.0 };
+    let d = |ix: usize, iy: usize, iz: usize| (values[lattice.index([ix, iy, iz])] - range.0) / span;
     let (face_w, face_h) = (nx * CELL, ny * CELL);
     let bar_w = 3 * CELL;
     let width = 3 * face_w + 3 * GAP + bar_w + GAP;

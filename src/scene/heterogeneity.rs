@@ -1,0 +1,150 @@
+//! The `[heterogeneity]` section of a scene: field type, factor distribution, channel, selection
+//! noise and seed; validated into `heterogeneity::FieldSpec`.
+
+use super::{Invalid, invalid};
+use crate::heterogeneity::{Channel, FactorDistribution, FieldSpec, FieldType, NoiseKind};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistributionFile {
+    Uniform,
+    TruncatedNormal,
+    Lognormal,
+    Pores,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeterogeneityFile {
+    pub field: FieldType,
+    #[serde(default = "uniform")]
+    pub distribution: DistributionFile,
+    /// Uniform: factors on [1 - amplitude, 1 + amplitude].
+    pub amplitude: Option<f64>,
+    /// Truncated normal and lognormal: the standard deviation (of ln xi for the lognormal).
+    pub std_dev: Option<f64>,
+    /// Truncated normal: the bounds (default 1 -/+ 3 std_dev, the lower at least 0.02).
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+    /// Pores: the fraction of the selected particles that are pores, and their factor (default 1e-3).
+    pub pore_fraction: Option<f64>,
+    pub pore_factor: Option<f64>,
+    /// Projections: fraction of the columns or layers the noise selects (default 0.3).
+    pub selected_fraction: Option<f64>,
+    /// Feature size of the selection noise (m, default 10 particle spacings).
+    pub feature_size_m: Option<f64>,
+    #[serde(default = "fbm")]
+    pub noise: NoiseKind,
+    #[serde(default = "four")]
+    pub octaves: usize,
+    #[serde(default = "weights")]
+    pub channel: Channel,
+    /// Seed of the field's random streams (campaigns set it per job).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn uniform() -> DistributionFile {
+    DistributionFile::Uniform
+}
+fn fbm() -> NoiseKind {
+    NoiseKind::Fbm
+}
+fn four() -> usize {
+    4
+}
+fn weights() -> Channel {
+    Channel::Weights
+}
+
+pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invalid> {
+    let key = |k: &str| format!("[heterogeneity] {k}");
+    let only = |k: &str, given: bool, applies: bool, to: &str| {
+        if given && !applies { Err(invalid(key(k), "given", format!("applies to {to} only"))) } else { Ok(()) }
+    };
+    use DistributionFile as D;
+    let d = h.distribution;
+    only("amplitude", h.amplitude.is_some(), d == D::Uniform, "distribution = \"uniform\"")?;
+    only(
+        "std_dev",
+        h.std_dev.is_some(),
+        matches!(d, D::TruncatedNormal | D::Lognormal),
+        "the truncated normal and lognormal",
+    )?;
+    only("lower", h.lower.is_some(), d == D::TruncatedNormal, "the truncated normal")?;
+    only("upper", h.upper.is_some(), d == D::TruncatedNormal, "the truncated normal")?;
+    only("pore_fraction", h.pore_fraction.is_some(), d == D::Pores, "distribution = \"pores\"")?;
+    only("pore_factor", h.pore_factor.is_some(), d == D::Pores, "distribution = \"pores\"")?;
+    let projection = matches!(h.field, FieldType::DepthProjection | FieldType::LaminarProjection);
+    only("selected_fraction", h.selected_fraction.is_some(), projection, "the depth and laminar projections")?;
+    only("feature_size_m", h.feature_size_m.is_some(), projection, "the depth and laminar projections")?;
+    let required = |k: &str, v: Option<f64>| {
+        v.ok_or_else(|| invalid(key(k), "missing", format!("required by distribution = {d:?}")))
+    };
+    let distribution = match d {
+        D::Uniform => {
+            let a = required("amplitude", h.amplitude)?;
+            // a < 1 keeps every factor positive; the largest is the paper's near-zero-mass test 0.9.
+            if !(a > 0.0 && a < 1.0) {
+                return Err(invalid(
+                    key("amplitude"),
+                    a,
+                    "must be within (0, 1): factors on [1 - a, 1 + a] stay positive",
+                ));
+            }
+            FactorDistribution::Uniform { amplitude: a }
+        }
+        D::TruncatedNormal => {
+            let s = required("std_dev", h.std_dev)?;
+            if !(s.is_finite() && s > 0.0) {
+                return Err(invalid(key("std_dev"), s, "must be positive and finite"));
+            }
+            let lower = h.lower.unwrap_or((1.0 - 3.0 * s).max(0.02));
+            let upper = h.upper.unwrap_or(1.0 + 3.0 * s);
+            if !(lower > 0.0 && lower < 1.0 && upper > 1.0 && upper.is_finite()) {
+                return Err(invalid(key("lower"), (lower, upper), "need 0 < lower < 1 < upper"));
+            }
+            FactorDistribution::TruncatedNormal { std_dev: s, lower, upper }
+        }
+        D::Lognormal => {
+            let s = required("std_dev", h.std_dev)?;
+            if !(s > 0.0 && s <= 2.0) {
+                return Err(invalid(key("std_dev"), s, "must be within (0, 2] (of ln xi)"));
+            }
+            FactorDistribution::LogNormal { sigma: s }
+        }
+        D::Pores => {
+            let fraction = required("pore_fraction", h.pore_fraction)?;
+            if !(fraction > 0.0 && fraction < 1.0) {
+                return Err(invalid(key("pore_fraction"), fraction, "must be within (0, 1)"));
+            }
+            let factor = h.pore_factor.unwrap_or(1e-3);
+            if !(factor > 0.0 && factor < 1.0) {
+                return Err(invalid(key("pore_factor"), factor, "must be within (0, 1): a pore keeps a little mass"));
+            }
+            FactorDistribution::Pores { fraction, factor }
+        }
+    };
+    let selected_fraction = h.selected_fraction.unwrap_or(0.3);
+    if !(selected_fraction > 0.0 && selected_fraction <= 1.0) {
+        return Err(invalid(key("selected_fraction"), selected_fraction, "must be within (0, 1]"));
+    }
+    let feature_size = h.feature_size_m.unwrap_or(10.0 * spacing);
+    if !(feature_size.is_finite() && feature_size > 0.0) {
+        return Err(invalid(key("feature_size_m"), feature_size, "must be positive and finite"));
+    }
+    if !(1..=16).contains(&h.octaves) {
+        return Err(invalid(key("octaves"), h.octaves, "must be within [1, 16]"));
+    }
+    Ok(FieldSpec {
+        field: h.field,
+        distribution,
+        channel: h.channel,
+        selected_fraction,
+        feature_size,
+        noise: h.noise,
+        octaves: h.octaves,
+        seed: h.seed,
+    })
+}

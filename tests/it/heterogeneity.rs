@@ -1,0 +1,195 @@
+//! Heterogeneity fields: the total mass is exact, the draws follow their distribution, the
+//! projections are constant where they must be, fields are reproducible per seed, and the weights
+//! channel's effect under gradient correction is measured (PHYSICS.md §1.12).
+
+use heterosph::heterogeneity::{self, Channel, FactorDistribution, FieldSpec, FieldType, NoiseKind, kahan_sum};
+use heterosph::lattice::Lattice;
+use heterosph::solver::forces::{ForceConstants, ForceInputs, particle_force};
+use heterosph::solver::kernel::{Kernel, KernelKind};
+use heterosph::solver::neighbours::NeighbourList;
+use heterosph::solver::reference::{ReferencePairs, intact_bonds, shape_inverses};
+use heterosph::solver::tensor::{Mat3, norm};
+use statrs::distribution::ContinuousCDF;
+use statrs::statistics::{Max, Min};
+use statrs::stats_tests::NaNPolicy;
+use statrs::stats_tests::ks_test::{KSOneSampleAlternativeMethod, ks_onesample};
+
+const PAPER_LATTICE: Lattice = Lattice { origin: [0.0; 3], counts: [90, 90, 10], spacing: 0.005 };
+
+fn spec(field: FieldType, distribution: FactorDistribution, seed: u64) -> FieldSpec {
+    FieldSpec {
+        field,
+        distribution,
+        channel: Channel::Weights,
+        selected_fraction: 0.3,
+        feature_size: 0.05,
+        noise: NoiseKind::Fbm,
+        octaves: 4,
+        seed,
+    }
+}
+
+const DISTRIBUTIONS: [FactorDistribution; 5] = [
+    FactorDistribution::Uniform { amplitude: 0.2 },
+    FactorDistribution::Uniform { amplitude: 0.9 },
+    FactorDistribution::TruncatedNormal { std_dev: 0.15, lower: 0.55, upper: 1.45 },
+    FactorDistribution::LogNormal { sigma: 0.25 },
+    FactorDistribution::Pores { fraction: 0.1, factor: 1e-3 },
+];
+const FIELDS: [FieldType; 4] =
+    [FieldType::Homogeneous, FieldType::Random, FieldType::DepthProjection, FieldType::LaminarProjection];
+
+#[test]
+fn total_mass_is_preserved_for_every_field_and_distribution() {
+    let m0 = 2207.0 * 0.005f64.powi(3);
+    let total0 = m0 * PAPER_LATTICE.len() as f64;
+    for field in FIELDS {
+        for distribution in DISTRIBUTIONS {
+            let f = heterogeneity::sample(&spec(field, distribution, 3), &PAPER_LATTICE);
+            let masses: Vec<f64> = f.factor.iter().map(|x| m0 * x).collect();
+            let error = (kahan_sum(&masses) - total0).abs() / total0;
+            // 1e-12 (the bound); one rounding per particle after the compensated
+            // renormalisation leaves ~sqrt(n) eps ~ 1e-14.
+            assert!(error < 1e-12, "{field:?} {distribution:?}: relative mass error {error:e}");
+            assert!(f.factor.iter().all(|&x| x > 0.0));
+        }
+    }
+}
+
+/// A distribution as statrs's KS test wants it.
+struct Law(FactorDistribution);
+impl ContinuousCDF<f64, f64> for Law {
+    fn cdf(&self, x: f64) -> f64 {
+        self.0.cdf(x)
+    }
+}
+impl Min<f64> for Law {
+    fn min(&self) -> f64 {
+        0.0
+    }
+}
+impl Max<f64> for Law {
+    fn max(&self) -> f64 {
+        f64::INFINITY
+    }
+}
+
+#[test]
+fn draws_follow_their_distribution() {
+    for field in [FieldType::Random, FieldType::DepthProjection] {
+        for distribution in &DISTRIBUTIONS[..4] {
+            let f = heterogeneity::sample(&spec(field, *distribution, 11), &PAPER_LATTICE);
+            let (statistic, p) = ks_onesample(
+                f.draws.clone(),
+                &Law(*distribution),
+                KSOneSampleAlternativeMethod::TwoSidedAsymptotic,
+                NaNPolicy::Error,
+            )
+            .unwrap();
+            println!("{field:?} {distribution:?}: {} draws, KS D = {statistic:.5}, p = {p:.3}", f.draws.len());
+            // The criterion: the test does not reject the distribution at the 1 % level.
+            assert!(p > 0.01, "{field:?} {distribution:?}: KS p = {p}");
+        }
+    }
+    // Pores: an exact count, the rest untouched.
+    let f = heterogeneity::sample(&spec(FieldType::Random, DISTRIBUTIONS[4], 11), &PAPER_LATTICE);
+    let pores = f.draws.iter().filter(|&&x| x == 1e-3).count();
+    assert_eq!(pores, 8100);
+    assert_eq!(f.draws.iter().filter(|&&x| x == 1.0).count(), 81000 - 8100);
+}
+
+#[test]
+fn projections_are_constant_where_they_must_be() {
+    let l = PAPER_LATTICE;
+    let depth = heterogeneity::sample(&spec(FieldType::DepthProjection, DISTRIBUTIONS[0], 5), &l);
+    let laminar = heterogeneity::sample(&spec(FieldType::LaminarProjection, DISTRIBUTIONS[0], 5), &l);
+    for i in 0..l.len() {
+        let [x, y, z] = l.cell(i);
+        // Exactly, bit for bit: one draw per column, one per layer.
+        assert_eq!(depth.factor[i], depth.factor[l.index([x, y, 0])], "depth projection at {:?}", [x, y, z]);
+        assert_eq!(laminar.factor[i], laminar.factor[l.index([0, 0, z])], "laminar projection at {:?}", [x, y, z]);
+    }
+    // The selected fraction is exact: 30 % of the 8100 columns, 3 of the 10 layers.
+    assert_eq!(depth.selected.iter().filter(|&&s| s).count(), 2430 * 10);
+    assert_eq!(laminar.selected.iter().filter(|&&s| s).count(), 3 * 8100);
+    // And the depth projection varies over the face, the laminar one over the depth.
+    assert!(
+        depth.factor[l.index([0, 0, 0])] != depth.factor[l.index([45, 45, 0])] || depth.draws_moments.std_dev > 0.0
+    );
+    let layers: std::collections::BTreeSet<u64> =
+        (0..10).map(|z| laminar.factor[l.index([0, 0, z])].to_bits()).collect();
+    assert!(layers.len() >= 4, "three selected layers with their own factors, plus the rest");
+}
+
+#[test]
+fn a_seed_gives_the_same_field_bit_for_bit_and_another_seed_another_field() {
+    for field in &FIELDS[1..] {
+        let a = heterogeneity::sample(&spec(*field, DISTRIBUTIONS[2], 21), &PAPER_LATTICE);
+        let b = heterogeneity::sample(&spec(*field, DISTRIBUTIONS[2], 21), &PAPER_LATTICE);
+        let c = heterogeneity::sample(&spec(*field, DISTRIBUTIONS[2], 22), &PAPER_LATTICE);
+        let bits = |f: &heterogeneity::Field| f.factor.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "{field:?}");
+        assert_ne!(bits(&a), bits(&c), "{field:?}");
+    }
+}
+
+#[test]
+fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_weights() {
+    // A 14^3 lattice under uniform stress sigma_0 = 10 MPa (all components), the particles' P = sigma_0.
+    // Interior forces vanish for uniform volumes; random volumes leave a force imbalance, which is
+    // how the weights channel acts under gradient correction (PHYSICS.md §1.12).
+    let n = 14;
+    let dx = 0.005;
+    let lattice = Lattice { origin: [0.0; 3], counts: [n, n, n], spacing: dx };
+    let position: Vec<_> = (0..lattice.len()).map(|i| lattice.position(lattice.cell(i))).collect();
+    let kernel = Kernel::new(KernelKind::CubicSpline, 1.2 * dx);
+    let pairs = ReferencePairs::build(&position, &NeighbourList::build(&position, kernel.support()), &kernel);
+    let bonds = intact_bonds(&pairs);
+    let sigma0 = Mat3([[10e6, 2e6, 0.0], [2e6, -5e6, 1e6], [0.0, 1e6, 3e6]]);
+    let field =
+        heterogeneity::sample(&spec(FieldType::Random, FactorDistribution::Uniform { amplitude: 0.3 }, 4), &lattice);
+    let mut report = Vec::new();
+    for (label, random) in [("uniform V", false), ("random V (a = 0.3)", true)] {
+        let volume: Vec<f64> =
+            (0..lattice.len()).map(|i| dx.powi(3) * if random { field.factor[i] } else { 1.0 }).collect();
+        for correction in [true, false] {
+            let b = shape_inverses(&pairs, &bonds, &volume, correction).unwrap();
+            let pk1: Vec<Mat3> = b.iter().map(|bi| sigma0.matmul(bi)).collect();
+            let f = vec![Mat3::IDENTITY; lattice.len()];
+            let zero = vec![[0.0; 3]; lattice.len()];
+            let constants = ForceConstants {
+                support: kernel.support(),
+                wave_speed: 3770.0,
+                density: 2207.0,
+                youngs_modulus: 29.7e9,
+                viscosity_q1: 0.0,
+                viscosity_q2: 0.0,
+                hourglass_alpha: 0.0,
+            };
+            let mass: Vec<f64> = volume.iter().map(|v| 2207.0 * v).collect();
+            let input = ForceInputs {
+                constants,
+                mass: &mass,
+                volume: &volume,
+                position: &position,
+                velocity: &zero,
+                deformation_gradient: &f,
+                pk1_corrected: &pk1,
+            };
+            // Interior particles only: 4 layers (two supports of 2.4 dx) from every face, so that their
+            // neighbours' neighbourhoods are complete too.
+            let worst = (0..lattice.len())
+                .filter(|&i| lattice.cell(i).iter().all(|&c| (4..n - 4).contains(&c)))
+                .map(|i| norm(particle_force(i, pairs.of(i), &bonds[i], &input).total))
+                .fold(0.0, f64::max);
+            let residual = worst / (sigma0.norm() * dx * dx);
+            println!("{label}, correction {correction}: max |f| / (|sigma0| dx^2) = {residual:.3e}");
+            report.push((random, correction, residual));
+        }
+    }
+    let get = |r: bool, c: bool| report.iter().find(|x| x.0 == r && x.1 == c).unwrap().2;
+    // Uniform volumes: the lattice sums cancel pair by pair, to round-off.
+    assert!(get(false, true) < 1e-12 && get(false, false) < 1e-12);
+    // Random volumes: an O(a) imbalance, with and without correction.
+    assert!(get(true, true) > 1e-3 && get(true, false) > 1e-3);
+}
