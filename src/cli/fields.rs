@@ -12,7 +12,8 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// The scene file (TOML) with a [heterogeneity] section.
     scene: PathBuf,
-    /// Field type, overriding the scene's (homogeneous, random, depth_projection, laminar_projection).
+    /// Field type, overriding the scene's (homogeneous, random, depth_projection, laminar_projection,
+    /// transition_layer).
     #[arg(long, value_parser = parse_field)]
     field: Option<FieldType>,
     /// Seed, overriding the scene's.
@@ -24,8 +25,9 @@ pub struct Args {
 }
 
 fn parse_field(text: &str) -> Result<FieldType, String> {
-    serde_json::from_value(serde_json::Value::String(text.into()))
-        .map_err(|_| format!("'{text}': expected homogeneous, random, depth_projection or laminar_projection"))
+    serde_json::from_value(serde_json::Value::String(text.into())).map_err(|_| {
+        format!("'{text}': expected homogeneous, random, depth_projection, laminar_projection or transition_layer")
+    })
 }
 
 #[derive(Serialize)]
@@ -57,6 +59,12 @@ pub fn run(args: Args) -> Result<Outcome> {
     let picture = out.join(format!("{stem}-mass-factor.png"));
     crate::export::field_map::write_field_maps(&picture, &scene.lattice, &field.factor, range)
         .with_context(|| format!("cannot write {}", picture.display()))?;
+    if field.grains.is_some() {
+        let phases: Vec<f64> = field.phase.iter().map(|&p| p as f64 / 2.0).collect();
+        let picture = out.join(format!("{stem}-phases.png"));
+        crate::export::field_map::write_field_maps(&picture, &scene.lattice, &phases, (0.0, 1.0))
+            .with_context(|| format!("cannot write {}", picture.display()))?;
+    }
     let report = FieldReport { scene: &scene.name, spec: &spec, field: &field, picture_range: range };
     let json = out.join(format!("{stem}.json"));
     std::fs::write(&json, serde_json::to_string_pretty(&report)?)

@@ -4,6 +4,7 @@
 //! noise, factors, pores) has its own ChaCha stream. Does not touch solver state.
 
 pub mod distribution;
+pub mod transition_layer;
 
 use crate::lattice::Lattice;
 pub use distribution::FactorDistribution;
@@ -11,6 +12,7 @@ use noise::{Fbm, MultiFractal, NoiseFn, OpenSimplex, Perlin, Worley};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+pub use transition_layer::{GrainReport, GrainShape, GrainSpec};
 
 /// Where the oscillation applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -26,6 +28,9 @@ pub enum FieldType {
     /// Paper type c: layers parallel to the impact face, selected by 1-D noise over the depth; one
     /// factor per layer, so the field is constant within each layer.
     LaminarProjection,
+    /// The paper's proposal (§6): the particles of the transition layer around aggregate grains,
+    /// each with its own factor.
+    TransitionLayer,
 }
 
 /// What the factor scales.
@@ -62,6 +67,8 @@ pub struct FieldSpec {
     pub noise: NoiseKind,
     /// Octaves of the Fbm noise.
     pub octaves: usize,
+    /// The grains of the transition layer (its field type only).
+    pub grains: Option<GrainSpec>,
     pub seed: u64,
 }
 
@@ -108,12 +115,18 @@ pub struct Field {
     pub draws_moments: Moments,
     /// Moments of the final factor over the selected particles.
     pub selected_moments: Moments,
+    /// The grains, for the transition layer.
+    pub grains: Option<GrainReport>,
+    /// Paste (0), transition layer (1) or grain (2) per particle, for the transition layer.
+    #[serde(skip)]
+    pub phase: Vec<u8>,
 }
 
 /// Random streams, one per purpose.
 const SELECTION_STREAM: u64 = 1;
 const FACTOR_STREAM: u64 = 2;
 const PORE_STREAM: u64 = 3;
+const GRAIN_STREAM: u64 = 4;
 
 fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -126,7 +139,7 @@ fn units(field: FieldType, lattice: &Lattice) -> (Vec<usize>, usize) {
     let [nx, ny, nz] = lattice.counts;
     let n = lattice.len();
     match field {
-        FieldType::Homogeneous | FieldType::Random => ((0..n).collect(), n),
+        FieldType::Homogeneous | FieldType::Random | FieldType::TransitionLayer => ((0..n).collect(), n),
         FieldType::DepthProjection => ((0..n).map(|i| lattice.cell(i)).map(|c| c[0] + nx * c[1]).collect(), nx * ny),
         FieldType::LaminarProjection => ((0..n).map(|i| lattice.cell(i)[2]).collect(), nz),
     }
@@ -160,8 +173,21 @@ fn noise_values(spec: &FieldSpec, lattice: &Lattice, count: usize) -> Vec<f64> {
 pub fn sample(spec: &FieldSpec, lattice: &Lattice) -> Field {
     let n = lattice.len();
     let (unit_of, count) = units(spec.field, lattice);
+    let mut grains = None;
+    let mut phase = Vec::new();
     let selected_units: Vec<bool> = match spec.field {
         FieldType::Homogeneous => vec![false; count],
+        FieldType::TransitionLayer => {
+            let grain_spec = spec.grains.expect("validated: the transition layer has its grains");
+            let (p, report) = transition_layer::generate(
+                &grain_spec,
+                lattice,
+                &mut transition_layer::grain_stream(spec.seed, GRAIN_STREAM),
+            );
+            grains = Some(report);
+            phase = p;
+            phase.iter().map(|&p| p == transition_layer::ITZ).collect()
+        }
         FieldType::Random => vec![true; count],
         FieldType::DepthProjection | FieldType::LaminarProjection => {
             // The threshold is the quantile that selects exactly round(fraction * count) units; ties
@@ -214,6 +240,8 @@ pub fn sample(spec: &FieldSpec, lattice: &Lattice) -> Field {
         factor,
         selected,
         draws,
+        grains,
+        phase,
     }
 }
 

@@ -2,7 +2,7 @@
 //! noise and seed; validated into `heterogeneity::FieldSpec`.
 
 use super::{Invalid, invalid};
-use crate::heterogeneity::{Channel, FactorDistribution, FieldSpec, FieldType, NoiseKind};
+use crate::heterogeneity::{Channel, FactorDistribution, FieldSpec, FieldType, GrainShape, GrainSpec, NoiseKind};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -40,9 +40,25 @@ pub struct HeterogeneityFile {
     pub octaves: usize,
     #[serde(default = "weights")]
     pub channel: Channel,
+    /// Transition layer: "fine" (grains of 3 to 4 spacings) or "coarse" (6 to 8), or the explicit
+    /// diameter range below.
+    pub grading: Option<Grading>,
+    pub grain_min_diameter_m: Option<f64>,
+    pub grain_max_diameter_m: Option<f64>,
+    /// Transition layer: target volume fraction of the grains (default 0.35).
+    pub grain_volume_fraction: Option<f64>,
+    /// Transition layer: "rounded" (default) or "sharp".
+    pub grain_shape: Option<GrainShape>,
     /// Seed of the field's random streams (campaigns set it per job).
     #[serde(default)]
     pub seed: u64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Grading {
+    Fine,
+    Coarse,
 }
 
 fn uniform() -> DistributionFile {
@@ -134,6 +150,16 @@ pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invali
     if !(feature_size.is_finite() && feature_size > 0.0) {
         return Err(invalid(key("feature_size_m"), feature_size, "must be positive and finite"));
     }
+    let transition = h.field == FieldType::TransitionLayer;
+    let to = "field = \"transition_layer\"";
+    only("grading", h.grading.is_some(), transition, to)?;
+    only("grain_min_diameter_m", h.grain_min_diameter_m.is_some(), transition, to)?;
+    only("grain_max_diameter_m", h.grain_max_diameter_m.is_some(), transition, to)?;
+    only("grain_volume_fraction", h.grain_volume_fraction.is_some(), transition, to)?;
+    if h.grain_shape.is_some() && !transition {
+        return Err(invalid(key("grain_shape"), "given", format!("applies to {to} only")));
+    }
+    let grains = if transition { Some(validate_grains(h, spacing)?) } else { None };
     if !(1..=16).contains(&h.octaves) {
         return Err(invalid(key("octaves"), h.octaves, "must be within [1, 16]"));
     }
@@ -145,6 +171,42 @@ pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invali
         feature_size,
         noise: h.noise,
         octaves: h.octaves,
+        grains,
         seed: h.seed,
+    })
+}
+
+fn validate_grains(h: &HeterogeneityFile, spacing: f64) -> Result<GrainSpec, Invalid> {
+    let key = |k: &str| format!("[heterogeneity] {k}");
+    let (min, max) = match (h.grading, h.grain_min_diameter_m, h.grain_max_diameter_m) {
+        (Some(Grading::Fine), None, None) => (3.0 * spacing, 4.0 * spacing),
+        (Some(Grading::Coarse), None, None) => (6.0 * spacing, 8.0 * spacing),
+        (None, Some(min), Some(max)) => (min, max),
+        (None, None, None) => (6.0 * spacing, 8.0 * spacing),
+        _ => {
+            return Err(invalid(
+                key("grading"),
+                (h.grading, h.grain_min_diameter_m, h.grain_max_diameter_m),
+                "give grading, or both grain_min_diameter_m and grain_max_diameter_m",
+            ));
+        }
+    };
+    // A grain narrower than 3 spacings holds too few particles to have a shape.
+    if !(min >= 3.0 * spacing * (1.0 - 1e-9) && max >= min && max.is_finite()) {
+        return Err(invalid(
+            key("grain_min_diameter_m"),
+            (min, max),
+            format!("need 3 spacings ({:.4} m) <= min <= max: smaller grains are not resolved", 3.0 * spacing),
+        ));
+    }
+    let volume_fraction = h.grain_volume_fraction.unwrap_or(0.35);
+    if !(volume_fraction > 0.0 && volume_fraction <= 0.6) {
+        return Err(invalid(key("grain_volume_fraction"), volume_fraction, "must be within (0, 0.6]"));
+    }
+    Ok(GrainSpec {
+        min_diameter: min,
+        max_diameter: max,
+        volume_fraction,
+        shape: h.grain_shape.unwrap_or(GrainShape::Rounded),
     })
 }

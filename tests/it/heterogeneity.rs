@@ -25,6 +25,7 @@ fn spec(field: FieldType, distribution: FactorDistribution, seed: u64) -> FieldS
         feature_size: 0.05,
         noise: NoiseKind::Fbm,
         octaves: 4,
+        grains: None,
         seed,
     }
 }
@@ -192,4 +193,65 @@ fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_w
     assert!(get(false, true) < 1e-12 && get(false, false) < 1e-12);
     // Random volumes: an O(a) imbalance, with and without correction.
     assert!(get(true, true) > 1e-3 && get(true, false) > 1e-3);
+}
+
+fn transition_layer(grading: (f64, f64), shape: heterogeneity::GrainShape, seed: u64) -> heterogeneity::Field {
+    let mut s = spec(FieldType::TransitionLayer, FactorDistribution::Uniform { amplitude: 0.3 }, seed);
+    s.grains = Some(heterogeneity::GrainSpec {
+        min_diameter: grading.0,
+        max_diameter: grading.1,
+        volume_fraction: 0.35,
+        shape,
+    });
+    heterogeneity::sample(&s, &PAPER_LATTICE)
+}
+
+#[test]
+fn transition_layer_variants_differ_as_their_names_say() {
+    use heterogeneity::GrainShape::{Rounded, Sharp};
+    let (fine, coarse) = ((0.015, 0.020), (0.030, 0.040)); // 3-4 and 6-8 spacings
+    let mut rows = Vec::new();
+    for (grading, label) in [(fine, "fine"), (coarse, "coarse")] {
+        for shape in [Rounded, Sharp] {
+            let f = transition_layer(grading, shape, 3);
+            let g = f.grains.clone().unwrap();
+            let mean_d = g.diameters_m.iter().sum::<f64>() / g.diameters_m.len() as f64;
+            println!(
+                "{label} {shape:?}: {} grains (mean {:.1} mm, {} dropped), grains {:.3}, ITZ {:.3} of the particles, ITZ/grain {:.3}",
+                g.grains_placed,
+                1e3 * mean_d,
+                g.grains_dropped,
+                g.grain_particle_fraction,
+                g.itz_particle_fraction,
+                g.itz_per_grain_particle
+            );
+            // The oscillation sits on the transition layer only, which lies outside the grains and
+            // touches one.
+            assert_eq!(f.selected.iter().filter(|&&s| s).count(), f.phase.iter().filter(|&&p| p == 1).count());
+            assert!(g.diameters_m.iter().all(|&d| d >= grading.0 && d <= grading.1));
+            rows.push((label, shape, g.grains_placed, mean_d, g.itz_particle_fraction, g.itz_per_grain_particle));
+        }
+    }
+    let row = |l: &str, s| *rows.iter().find(|r| r.0 == l && r.1 == s).unwrap();
+    for shape in [Rounded, Sharp] {
+        let (f, c) = (row("fine", shape), row("coarse", shape));
+        // Fine grading: more, smaller grains and a larger transition layer (more grain surface).
+        assert!(f.2 > 3 * c.2 && f.3 < 0.6 * c.3 && f.4 > 1.5 * c.4, "{f:?} vs {c:?}");
+    }
+    for grading in ["fine", "coarse"] {
+        // Sharp: the same ellipsoids cut by planes, so more transition layer per grain particle.
+        assert!(row(grading, Sharp).5 > row(grading, Rounded).5, "{grading}");
+    }
+}
+
+#[test]
+fn transition_layer_keeps_the_mass_and_reproduces() {
+    let m0 = 2207.0 * 0.005f64.powi(3);
+    let a = transition_layer((0.015, 0.020), heterogeneity::GrainShape::Sharp, 8);
+    let b = transition_layer((0.015, 0.020), heterogeneity::GrainShape::Sharp, 8);
+    let masses: Vec<f64> = a.factor.iter().map(|x| m0 * x).collect();
+    let total0 = m0 * PAPER_LATTICE.len() as f64;
+    assert!((kahan_sum(&masses) - total0).abs() < 1e-12 * total0);
+    assert_eq!(a.factor, b.factor);
+    assert_eq!(a.phase, b.phase);
 }
