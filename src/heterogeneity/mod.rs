@@ -67,7 +67,7 @@ pub struct FieldSpec {
     pub noise: NoiseKind,
     /// Octaves of the Fbm noise.
     pub octaves: usize,
-    /// The grains of the transition layer (its field type only).
+    /// The grains of the transition layer (its field type only; `GrainSpec::coarse` when absent).
     pub grains: Option<GrainSpec>,
     pub seed: u64,
 }
@@ -178,7 +178,7 @@ pub fn sample(spec: &FieldSpec, lattice: &Lattice) -> Field {
     let selected_units: Vec<bool> = match spec.field {
         FieldType::Homogeneous => vec![false; count],
         FieldType::TransitionLayer => {
-            let grain_spec = spec.grains.expect("validated: the transition layer has its grains");
+            let grain_spec = spec.grains.unwrap_or_else(|| GrainSpec::coarse(lattice.spacing));
             let (p, report) = transition_layer::generate(
                 &grain_spec,
                 lattice,

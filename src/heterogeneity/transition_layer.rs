@@ -30,6 +30,18 @@ pub struct GrainSpec {
     pub shape: GrainShape,
 }
 
+impl GrainSpec {
+    /// The default grains: coarse (6 to 8 spacings), rounded, 35 % by volume.
+    pub fn coarse(spacing: f64) -> GrainSpec {
+        GrainSpec {
+            min_diameter: 6.0 * spacing,
+            max_diameter: 8.0 * spacing,
+            volume_fraction: 0.35,
+            shape: GrainShape::Rounded,
+        }
+    }
+}
+
 /// Placement attempts per grain before it is dropped.
 pub const PLACEMENT_TRIES: usize = 200;
 

@@ -182,7 +182,10 @@ fn validate_grains(h: &HeterogeneityFile, spacing: f64) -> Result<GrainSpec, Inv
         (Some(Grading::Fine), None, None) => (3.0 * spacing, 4.0 * spacing),
         (Some(Grading::Coarse), None, None) => (6.0 * spacing, 8.0 * spacing),
         (None, Some(min), Some(max)) => (min, max),
-        (None, None, None) => (6.0 * spacing, 8.0 * spacing),
+        (None, None, None) => {
+            let coarse = GrainSpec::coarse(spacing);
+            (coarse.min_diameter, coarse.max_diameter)
+        }
         _ => {
             return Err(invalid(
                 key("grading"),

@@ -43,3 +43,39 @@ fn bad_scene_exits_with_code_2_and_names_the_file() {
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/scene.toml"));
 }
+
+#[test]
+fn fields_writes_the_mass_factor_maps_and_the_field_numbers() {
+    let dir = std::env::temp_dir().join(format!("heterosph-fields-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.toml");
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml")).unwrap().replace(
+        "[numerics]",
+        "[heterogeneity]\nfield = \"random\"\namplitude = 0.2\ngrain_shape = \"sharp\"\n\n[numerics]",
+    );
+    // grain_shape belongs to the transition layer only: a clear error, exit 2.
+    std::fs::write(&scene, &text).unwrap();
+    let bad = heterosph().args(["fields"]).arg(&scene).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("[heterogeneity] grain_shape"));
+    std::fs::write(&scene, text.replace("grain_shape = \"sharp\"\n", "")).unwrap();
+    let out = dir.join("fields");
+    let status = heterosph()
+        .args(["fields", "--field", "transition_layer", "--seed", "5", "--out"])
+        .arg(&out)
+        .arg(&scene)
+        .status()
+        .unwrap();
+    // The scene's field is random: switching it to the transition layer needs grains, which the
+    // section does not give; the defaults (coarse, rounded) apply.
+    assert_eq!(status.code(), Some(0));
+    for file in
+        ["transitionlayer-seed5-mass-factor.png", "transitionlayer-seed5-phases.png", "transitionlayer-seed5.json"]
+    {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("transitionlayer-seed5.json")).unwrap()).unwrap();
+    assert!(report["grains"]["grains_placed"].as_u64().unwrap() > 10);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -176,3 +176,22 @@ fn hydrostatic_compression_follows_the_eos_branches() {
     }
     assert!(mu_max > mu_dense && checked == 500);
 }
+
+#[test]
+fn strength_channel_scales_strength_and_fracture_energy_together() {
+    let c = paper_concrete();
+    let s = 0.6;
+    let scaled = c.scaled(s);
+    let band = 0.005;
+    let end = scaled.tensile_strength / scaled.youngs_modulus()
+        + 14.0 * scaled.softening_strain(band, scaled.tensile_strength);
+    let curve = uniaxial(&scaled, end / 7000.0, 7000, band);
+    let peak = curve.iter().map(|p| p.1).fold(0.0, f64::max);
+    let dissipated: f64 = curve.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0)).sum::<f64>() * band;
+    // The same bounds as for the unscaled concrete, on s f_t and s G_F.
+    assert!((peak - s * c.tensile_strength).abs() < 0.01 * s * c.tensile_strength, "peak {peak}");
+    assert!((dissipated - s * c.fracture_energy).abs() < 0.05 * s * c.fracture_energy, "G_F {dissipated}");
+    let compression = uniaxial(&scaled, -2e-6, 2500, band);
+    let peak_c = compression.iter().map(|p| -p.1).fold(0.0, f64::max);
+    assert!((peak_c - s * c.compressive_strength).abs() < 0.01 * s * c.compressive_strength, "f_c {peak_c}");
+}

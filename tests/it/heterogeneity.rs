@@ -255,3 +255,28 @@ fn transition_layer_keeps_the_mass_and_reproduces() {
     assert_eq!(a.factor, b.factor);
     assert_eq!(a.phase, b.phase);
 }
+
+#[test]
+fn the_channel_decides_what_the_field_scales() {
+    use heterosph::scene::Scene;
+    let scene = |channel: &str| {
+        let text = std::fs::read_to_string(crate::support::repo_path("campaigns/scenes/paper-target.toml")).unwrap().replace(
+            "[numerics]",
+            &format!("[heterogeneity]\nfield = \"random\"\namplitude = 0.3\nchannel = \"{channel}\"\nseed = 2\n\n[numerics]"),
+        );
+        Scene::parse(&text, std::path::Path::new("channel.toml")).unwrap().setup()
+    };
+    let (weights, strength, both) = (scene("weights"), scene("strength"), scene("both"));
+    let m0 = weights.material.elastic().density * 0.005f64.powi(3);
+    let varies = |v: &[f64], base: f64| v.iter().any(|&x| (x - base).abs() > 1e-6 * base);
+    assert!(varies(&weights.body.mass, m0) && !varies(&weights.body.strength_factor, 1.0));
+    assert!(!varies(&strength.body.mass, m0) && varies(&strength.body.strength_factor, 1.0));
+    assert!(varies(&both.body.mass, m0) && varies(&both.body.strength_factor, 1.0));
+    // Volumes follow the masses at constant density, and both channels use the one field.
+    for (m, v) in weights.body.mass.iter().zip(&weights.body.volume) {
+        assert!((m / v - 2207.0).abs() < 1e-9);
+    }
+    for (m, s) in both.body.mass.iter().zip(&both.body.strength_factor) {
+        assert!((m / m0 - s).abs() < 1e-12);
+    }
+}
