@@ -111,12 +111,8 @@ const GRAIN_DENSITY: f64 = 2650.0;
 
 pub fn validate(c: &ConcreteFile, elastic: &LinearElastic) -> Result<Concrete, Invalid> {
     let key = |k: &str| format!("[material.concrete] {k}");
-    let positive = |k: &str, v: f64| {
-        if v.is_finite() && v > 0.0 { Ok(v) } else { Err(invalid(key(k), v, "must be positive and finite")) }
-    };
-    let non_negative = |k: &str, v: f64| {
-        if v.is_finite() && v >= 0.0 { Ok(v) } else { Err(invalid(key(k), v, "must be zero or positive, and finite")) }
-    };
+    let positive = |k: &str, v: f64| super::positive(key(k), v);
+    let non_negative = |k: &str, v: f64| super::non_negative(key(k), v);
     let fc = positive("compressive_strength_pa", c.compressive_strength_pa)?;
     let ft = c.tensile_strength_pa.unwrap_or(0.3 * (fc / 1e6).powf(2.0 / 3.0) * 1e6);
     if !(ft.is_finite() && ft > 0.0 && ft < fc) {

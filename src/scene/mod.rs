@@ -40,6 +40,20 @@ fn invalid(key: impl Into<String>, value: impl Debug, expected: impl Into<String
     Invalid { key: key.into(), value: format!("{value:?}"), expected: expected.into() }
 }
 
+/// `value` if it is positive and finite, else the error for `key`.
+fn positive(key: String, value: f64) -> Result<f64, Invalid> {
+    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(invalid(key, value, "must be positive and finite")) }
+}
+
+/// `value` if it is zero or positive and finite, else the error for `key`.
+fn non_negative(key: String, value: f64) -> Result<f64, Invalid> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(key, value, "must be zero or positive, and finite"))
+    }
+}
+
 /// A validated boundary set.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundarySet {

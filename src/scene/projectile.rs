@@ -73,9 +73,7 @@ pub struct ProjectileSpec {
 
 pub fn validate(p: &ProjectileFile, contact: &ContactFile, lattice: &Lattice) -> Result<ProjectileSpec, Invalid> {
     let key = |k: &str| format!("[projectile] {k}");
-    let positive = |k: &str, v: f64| {
-        if v.is_finite() && v > 0.0 { Ok(v) } else { Err(invalid(key(k), v, "must be positive and finite")) }
-    };
+    let positive = |k: &str, v: f64| super::positive(key(k), v);
     let radius = 0.5 * positive("diameter_m", p.diameter_m)?;
     let nose = match (p.nose, p.crh) {
         (NoseFile::Flat, None) => Nose::Flat,
