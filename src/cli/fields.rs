@@ -53,7 +53,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let field = crate::heterogeneity::sample(&spec, &scene.lattice);
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name).join("fields"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let stem = format!("{:?}-seed{}", spec.field, spec.seed).to_lowercase();
+    let stem = format!("{}-{:?}-seed{}", scene.name, spec.field, spec.seed).to_lowercase();
     let range =
         (field.selected_moments.min.min(field.renormalisation), field.selected_moments.max.max(field.renormalisation));
     let picture = out.join(format!("{stem}-mass-factor.png"));

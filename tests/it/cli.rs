@@ -75,7 +75,7 @@ fn fields_writes_the_mass_factor_maps_and_the_field_numbers() {
         assert!(out.join(file).is_file(), "{file} missing");
     }
     let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("transitionlayer-seed5.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("scene-transitionlayer-seed5.json")).unwrap()).unwrap();
     assert!(report["grains"]["grains_placed"].as_u64().unwrap() > 10);
     std::fs::remove_dir_all(&dir).unwrap();
 }
