@@ -69,13 +69,13 @@ fn fields_writes_the_mass_factor_maps_and_the_field_numbers() {
     // The scene's field is random: switching it to the transition layer needs grains, which the
     // section does not give; the defaults (coarse, rounded) apply.
     assert_eq!(status.code(), Some(0));
-    for file in
-        ["transitionlayer-seed5-mass-factor.png", "transitionlayer-seed5-phases.png", "transitionlayer-seed5.json"]
-    {
+    for suffix in ["mass-factor.png", "phases.png", "json"] {
+        let file = format!("paper-target-transitionlayer-seed5{}{suffix}", if suffix == "json" { "." } else { "-" });
         assert!(out.join(file).is_file(), "{file} missing");
     }
     let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("scene-transitionlayer-seed5.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("paper-target-transitionlayer-seed5.json")).unwrap())
+            .unwrap();
     assert!(report["grains"]["grains_placed"].as_u64().unwrap() > 10);
     std::fs::remove_dir_all(&dir).unwrap();
 }
