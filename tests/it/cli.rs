@@ -71,7 +71,7 @@ fn fields_writes_the_mass_factor_maps_and_the_field_numbers() {
     assert_eq!(status.code(), Some(0));
     for suffix in ["mass-factor.png", "phases.png", "json"] {
         let file = format!("paper-target-transitionlayer-seed5{}{suffix}", if suffix == "json" { "." } else { "-" });
-        assert!(out.join(file).is_file(), "{file} missing");
+        assert!(out.join(&file).is_file(), "{file} missing");
     }
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("paper-target-transitionlayer-seed5.json")).unwrap())
