@@ -14,6 +14,7 @@
 //!
 //! `run` holds the thread budget: one rayon pool per command, shared by the loops inside a run.
 
+pub mod campaign;
 pub mod cli;
 pub mod export;
 pub mod heterogeneity;

@@ -2,7 +2,11 @@
 //! still written), 2 bad input or an I/O error.
 
 mod fields;
+mod plan;
+mod resume;
 mod simulate;
+mod status;
+mod submit;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +24,14 @@ enum Command {
     Simulate(simulate::Args),
     /// Sample a scene's heterogeneity field and write its mass-factor maps.
     Fields(fields::Args),
+    /// Print a campaign's expansion and job ids; runs nothing.
+    Plan(plan::Args),
+    /// Plan and run a campaign (jobs without a committed result).
+    Submit(submit::Args),
+    /// Continue an interrupted campaign from its results directory.
+    Resume(resume::Args),
+    /// Done / failed / pending counts of a results directory.
+    Status(status::Args),
 }
 
 /// What a command ended with.
@@ -33,6 +45,10 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Fields(args) => fields::run(args),
+        Command::Plan(args) => plan::run(args),
+        Command::Submit(args) => submit::run(args),
+        Command::Resume(args) => resume::run(args),
+        Command::Status(args) => status::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

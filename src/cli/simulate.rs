@@ -1,12 +1,12 @@
 //! `heterosph simulate SCENE.toml [--out DIR] [--threads N]`: one run of one scene.
 
 use super::Outcome;
+use crate::campaign::store::write_atomically;
 use crate::metrics::{self, Metrics};
 use crate::scene::Scene;
 use crate::solver::{RunSummary, Simulation, StopReason};
 use anyhow::{Context, Result};
 use serde::Serialize;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -69,7 +69,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let picture = out.join("damage.png");
     crate::export::field_map::write_field_maps(&picture, &scene.lattice, &metrics.damage_field, (0.0, 1.0))
         .with_context(|| format!("cannot write {}", picture.display()))?;
-    write_atomically(&out.join("history.csv"), history_csv(&summary).as_bytes())?;
+    write_atomically(&out.join("history.csv"), crate::export::history::history_csv(&summary).as_bytes())?;
     let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
     write_atomically(&out.join("result.json"), json.as_bytes())?;
     eprintln!(
@@ -102,42 +102,4 @@ pub fn run(args: Args) -> Result<Outcome> {
         StopReason::EndTime | StopReason::ProjectileExited => Outcome::Ok,
         StopReason::Diverged(_) => Outcome::Failed,
     })
-}
-
-fn history_csv(summary: &RunSummary) -> String {
-    let with_projectile = summary.history.first().is_some_and(|s| s.projectile.is_some());
-    let mut csv = String::from(
-        "time_s,step,dt_s,kinetic_energy_j,projectile_kinetic_energy_j,internal_energy_j,viscous_energy_j,\
-         hourglass_energy_j,contact_energy_j,boundary_work_j,energy_error_j,momentum_x_kg_m_s,momentum_y_kg_m_s,\
-         momentum_z_kg_m_s,max_speed_m_s",
-    );
-    if with_projectile {
-        csv += ",projectile_tip_x_m,projectile_tip_y_m,projectile_tip_z_m,projectile_velocity_x_m_s,\
-                 projectile_velocity_y_m_s,projectile_velocity_z_m_s,contact_force_x_n,contact_force_y_n,contact_force_z_n";
-    }
-    csv.push('\n');
-    for s in &summary.history {
-        let e = &s.energy;
-        let mut row = vec![s.time_s, s.step as f64, s.dt_s, e.kinetic_j, e.projectile_kinetic_j, e.internal_j];
-        row.extend([e.viscous_j, e.hourglass_j, e.contact_j, e.boundary_work_j, e.balance_error_j()]);
-        row.extend(s.momentum_kg_m_s);
-        row.push(s.max_speed_m_s);
-        if let Some(p) = &s.projectile {
-            row.extend(p.tip_m.iter().chain(&p.velocity_m_s).chain(&p.contact_force_n));
-        }
-        let cells: Vec<String> =
-            row.iter().enumerate().map(|(k, v)| if k == 1 { s.step.to_string() } else { format!("{v:e}") }).collect();
-        csv += &cells.join(",");
-        csv.push('\n');
-    }
-    csv
-}
-
-/// Writes a temporary file in the same directory, syncs it and renames it over `path`, so that a
-/// reader sees the old file or the whole new one, never a part.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    let mut file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    file.write_all(bytes).and_then(|_| file.sync_all()).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }

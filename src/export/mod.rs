@@ -1,4 +1,5 @@
-//! Output files beside the solver's own: pictures of per-particle fields. (Parquet summaries arrive
-//! with the campaign issue.) Does not compute physics.
+//! Output files: pictures of per-particle fields and the time-history table. (Parquet summaries
+//! arrive with the campaign aggregation.) Does not compute physics.
 
 pub mod field_map;
+pub mod history;

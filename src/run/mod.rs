@@ -1,5 +1,8 @@
-//! The thread budget: one `--threads` count that the work of a command runs under. Jobs and the
-//! loops inside a job share the same rayon pool. Does not know about file formats.
+//! The thread budget: one `--threads` count that the work of a command runs under; jobs and the
+//! loops inside a job share the same rayon pool (`pool` runs a campaign's jobs on it). Does not know
+//! about file formats.
+
+pub mod pool;
 
 /// Runs `work` on a rayon pool of `threads` workers (all cores when `None`).
 pub fn with_threads<R: Send>(

@@ -99,6 +99,8 @@ pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invali
         v.ok_or_else(|| invalid(key(k), "missing", format!("required by distribution = {d:?}")))
     };
     let distribution = match d {
+        // The homogeneous field draws nothing: its distribution is never sampled.
+        _ if h.field == FieldType::Homogeneous => FactorDistribution::Uniform { amplitude: h.amplitude.unwrap_or(0.0) },
         D::Uniform => {
             let a = required("amplitude", h.amplitude)?;
             // a < 1 keeps every factor positive; the largest is the paper's near-zero-mass test 0.9.

@@ -1,5 +1,6 @@
 //! The integration tests, in one binary (each extra test binary would link everything again).
 
+mod campaign;
 mod cli;
 mod concrete;
 mod contact;

@@ -1,0 +1,149 @@
+//! Expansion of a campaign into jobs: the grid crossed (first key slowest), each grid cell crossed
+//! with the zip points, each of those with the replicates. A job's id is a versioned hash of its
+//! canonical key (the fully resolved scene and the seed), so it is the same on every run and machine.
+
+use super::spec::{Campaign, SeedScope, check_scene, scene_key, set_path};
+use serde::{Deserialize, Serialize};
+
+/// Bumped when the canonical key changes meaning: ids of version 1 stay valid as long as it is 1.
+pub const JOB_KEY_VERSION: u32 = 1;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Job {
+    pub index: usize,
+    pub id: String,
+    /// The grid and zip values of the job's cell, by key path.
+    pub cell: Vec<(String, toml::Value)>,
+    pub replicate: usize,
+    /// The seed of the job's random streams (written to heterogeneity.seed when the scene has one).
+    pub seed: u64,
+    /// The field type, for grouping ("homogeneous" when the scene has no heterogeneity).
+    pub field: String,
+    /// The resolved scene.
+    pub scene: toml::Table,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Plan {
+    pub campaign: String,
+    /// "3 field x 2 projectile.speed_m_s x 4 replicates = 24 jobs".
+    pub description: String,
+    /// Hash of the job ids in order: two plans with the same hash run the same jobs.
+    pub hash: String,
+    pub jobs: Vec<Job>,
+}
+
+/// A key's canonical JSON text: keys sorted, -0.0 written as 0.0, NaN and infinities refused.
+pub fn canonical_json(value: &toml::Value) -> Result<String, String> {
+    Ok(match value {
+        toml::Value::String(s) => serde_json::to_string(s).map_err(|e| e.to_string())?,
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::Float(f) => {
+            if !f.is_finite() {
+                return Err(format!("{f} is not a finite number"));
+            }
+            let f = if *f == 0.0 { 0.0 } else { *f };
+            format!("{f:?}")
+        }
+        toml::Value::Boolean(b) => b.to_string(),
+        toml::Value::Datetime(d) => serde_json::to_string(&d.to_string()).map_err(|e| e.to_string())?,
+        toml::Value::Array(items) => {
+            let parts: Result<Vec<String>, String> = items.iter().map(canonical_json).collect();
+            format!("[{}]", parts?.join(","))
+        }
+        toml::Value::Table(table) => {
+            let mut keys: Vec<&String> = table.keys().collect();
+            keys.sort();
+            let mut parts = Vec::new();
+            for k in keys {
+                parts.push(format!(
+                    "{}:{}",
+                    serde_json::to_string(k).map_err(|e| e.to_string())?,
+                    canonical_json(&table[k])?
+                ));
+            }
+            format!("{{{}}}", parts.join(","))
+        }
+    })
+}
+
+fn hash_hex(text: &str) -> String {
+    blake3::hash(text.as_bytes()).to_hex()[..16].to_string()
+}
+
+/// A seed from a hash, in [0, 2^63) so that it fits a TOML integer.
+fn seed_of(text: &str) -> u64 {
+    let bytes = blake3::hash(text.as_bytes());
+    u64::from_le_bytes(bytes.as_bytes()[..8].try_into().expect("8 bytes")) >> 1
+}
+
+/// Expands the campaign; every job's scene is validated, and an error names the job's cell.
+pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
+    let grid_sizes: Vec<usize> = campaign.grid.iter().map(|(_, v)| v.len()).collect();
+    let cells: usize = grid_sizes.iter().product();
+    let zip_points = campaign.zip.first().map_or(1, |(_, v)| v.len());
+    let mut jobs = Vec::new();
+    for cell_index in 0..cells {
+        // Odometer over the grid axes, the last fastest.
+        let mut rest = cell_index;
+        let mut choice = vec![0; grid_sizes.len()];
+        for (k, size) in grid_sizes.iter().enumerate().rev() {
+            choice[k] = rest % size;
+            rest /= size;
+        }
+        for z in 0..zip_points {
+            let mut cell: Vec<(String, toml::Value)> =
+                campaign.grid.iter().zip(&choice).map(|((key, values), &c)| (key.clone(), values[c].clone())).collect();
+            cell.extend(campaign.zip.iter().map(|(key, values)| (key.clone(), values[z].clone())));
+            let cell_text = canonical_json(&toml::Value::Table(cell.iter().cloned().collect()))?;
+            for replicate in 0..campaign.replicates {
+                let seed = match campaign.seed_scope {
+                    SeedScope::Replicate => {
+                        seed_of(&format!("heterosph-seed-v1/{}/replicate/{replicate}", campaign.master_seed))
+                    }
+                    SeedScope::Job => {
+                        seed_of(&format!("heterosph-seed-v1/{}/job/{cell_text}/{replicate}", campaign.master_seed))
+                    }
+                };
+                let mut scene = campaign.base_scene.clone();
+                for (key, value) in &cell {
+                    set_path(&mut scene, &scene_key(key), value.clone())?;
+                }
+                if scene.contains_key("heterogeneity") {
+                    set_path(&mut scene, "heterogeneity.seed", toml::Value::Integer(seed as i64))?;
+                }
+                check_scene(&scene, &campaign.path)
+                    .map_err(|e| format!("job with {cell_text}, replicate {replicate}: {e}"))?;
+                let field = scene
+                    .get("heterogeneity")
+                    .and_then(|h| h.get("field"))
+                    .and_then(|f| f.as_str())
+                    .unwrap_or("homogeneous")
+                    .to_string();
+                let key = format!(
+                    "heterosph-job-v{JOB_KEY_VERSION}:{{\"scene\":{},\"seed\":{seed}}}",
+                    canonical_json(&toml::Value::Table(scene.clone()))?
+                );
+                jobs.push(Job {
+                    index: jobs.len(),
+                    id: hash_hex(&key),
+                    cell: cell.clone(),
+                    replicate,
+                    seed,
+                    field,
+                    scene,
+                });
+            }
+        }
+    }
+    let mut factors: Vec<String> = campaign.grid.iter().map(|(k, v)| format!("{} {k}", v.len())).collect();
+    if !campaign.zip.is_empty() {
+        let keys: Vec<&str> = campaign.zip.iter().map(|(k, _)| k.as_str()).collect();
+        factors.push(format!("{zip_points} zip points ({})", keys.join(", ")));
+    }
+    factors.push(format!("{} replicates", campaign.replicates));
+    let description = format!("{} = {} jobs", factors.join(" x "), jobs.len());
+    let ids: Vec<&str> = jobs.iter().map(|j| j.id.as_str()).collect();
+    let hash = hash_hex(&format!("heterosph-plan-v1/{}/{}", campaign.name, ids.join(",")));
+    Ok(Plan { campaign: campaign.name.clone(), description, hash, jobs })
+}

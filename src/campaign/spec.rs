@@ -1,0 +1,204 @@
+//! The campaign file (TOML, unknown keys rejected): a name, a master seed, a scene (a path, relative
+//! to the campaign file, or an inline table), overrides, the grid and zip axes and the replicates.
+//! Parsed, then validated once into `Campaign`; every error names the file, the key and what was
+//! expected.
+
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignFile {
+    pub name: String,
+    #[serde(default)]
+    pub master_seed: u64,
+    /// Seeds per grid cell (default 1).
+    #[serde(default = "one")]
+    pub replicates: i64,
+    /// "replicate": replicate r has the same seed in every cell (common random numbers);
+    /// "job": every job its own seed.
+    #[serde(default)]
+    pub seed_scope: SeedScope,
+    /// The scene: a file path (relative to the campaign file) or an inline scene table.
+    pub scene: SceneRef,
+    /// Scene values set for every job, by key path ("numerics.end_time_s" = 1e-4).
+    #[serde(default)]
+    pub set: BTreeMap<String, toml::Value>,
+    /// Lists to cross, by scene key path; "field" is short for "heterogeneity.field".
+    #[serde(default)]
+    pub grid: BTreeMap<String, Vec<toml::Value>>,
+    /// Lists advanced together (all of one length), crossed with the grid.
+    #[serde(default)]
+    pub zip: BTreeMap<String, Vec<toml::Value>>,
+}
+
+fn one() -> i64 {
+    1
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeedScope {
+    #[default]
+    Replicate,
+    Job,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum SceneRef {
+    Path(String),
+    Inline(toml::Table),
+}
+
+/// A campaign file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    #[error("{path}: cannot read: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+}
+
+/// A validated campaign: the base scene as a TOML table and the axes, each key path checked.
+#[derive(Clone, Debug)]
+pub struct Campaign {
+    pub name: String,
+    pub path: PathBuf,
+    /// The campaign file's text, for the copy in the results directory and its hash.
+    pub text: String,
+    pub master_seed: u64,
+    pub replicates: usize,
+    pub seed_scope: SeedScope,
+    pub base_scene: toml::Table,
+    pub set: Vec<(String, toml::Value)>,
+    pub grid: Vec<(String, Vec<toml::Value>)>,
+    pub zip: Vec<(String, Vec<toml::Value>)>,
+}
+
+/// Scene key paths: "field" is the heterogeneity's field type.
+pub fn scene_key(key: &str) -> String {
+    if key == "field" { "heterogeneity.field".to_string() } else { key.to_string() }
+}
+
+/// Sets `value` at a dotted key path, creating tables on the way.
+pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+    let mut parts: Vec<&str> = path.split('.').collect();
+    let last = parts.pop().filter(|k| !k.is_empty()).ok_or_else(|| format!("'{path}' is not a key path"))?;
+    let mut current = table;
+    for part in parts {
+        let entry = current.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        current = entry.as_table_mut().ok_or_else(|| format!("'{part}' in '{path}' is a value, not a table"))?;
+    }
+    current.insert(last.to_string(), value);
+    Ok(())
+}
+
+impl Campaign {
+    pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CampaignError::Io { path: path.into(), source })?;
+        Campaign::parse(&text, path)
+    }
+
+    pub fn parse(text: &str, path: &Path) -> Result<Campaign, CampaignError> {
+        let bad = |message: String| CampaignError::Invalid { path: path.into(), message };
+        let file: CampaignFile = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+        if file.name.is_empty() || !file.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) {
+            return Err(bad(format!(
+                "name = {:?}: use letters, digits, '-', '_' or '.' (it names the results directory)",
+                file.name
+            )));
+        }
+        if file.replicates < 1 {
+            return Err(bad(format!("replicates = {}: must be at least 1", file.replicates)));
+        }
+        let base_scene = match &file.scene {
+            SceneRef::Inline(table) => table.clone(),
+            SceneRef::Path(p) => {
+                let scene_path = path.parent().unwrap_or(Path::new(".")).join(p);
+                let scene_text = std::fs::read_to_string(&scene_path)
+                    .map_err(|e| bad(format!("scene = {p:?}: cannot read {}: {e}", scene_path.display())))?;
+                toml::from_str(&scene_text).map_err(|e| bad(format!("scene = {p:?}: {e}")))?
+            }
+        };
+        for (section, axes) in [("grid", &file.grid), ("zip", &file.zip)] {
+            for (key, values) in axes {
+                if values.is_empty() {
+                    return Err(bad(format!("[{section}] {key:?} = []: give at least one value")));
+                }
+            }
+        }
+        if let Some(len) = file.zip.values().next().map(Vec::len)
+            && let Some((key, values)) = file.zip.iter().find(|(_, v)| v.len() != len)
+        {
+            return Err(bad(format!(
+                "[zip] {key:?} has {} values: every [zip] list must have the same length ({len} for the first)",
+                values.len()
+            )));
+        }
+        // Every key path must be a scene key. The reference job takes [set] and the first value of
+        // every axis; then each axis value in turn replaces its first value there.
+        let mut base_with_set = base_scene.clone();
+        for (key, value) in &file.set {
+            set_path(&mut base_with_set, &scene_key(key), value.clone())
+                .map_err(|e| bad(format!("[set] {key:?}: {e}")))?;
+        }
+        let axes: Vec<(&str, &String, &Vec<toml::Value>)> =
+            file.grid.iter().map(|(k, v)| ("grid", k, v)).chain(file.zip.iter().map(|(k, v)| ("zip", k, v))).collect();
+        let mut reference = base_with_set.clone();
+        for (section, key, values) in &axes {
+            set_path(&mut reference, &scene_key(key), values[0].clone())
+                .map_err(|e| bad(format!("[{section}] {key:?}: {e}")))?;
+        }
+        if let Err(e) = check_scene(&reference, path) {
+            // Name the axis whose key breaks the scene: the one without which the scene is valid.
+            let culprit = axes.iter().find(|(_, skip, _)| {
+                let mut without = base_with_set.clone();
+                for (_, key, values) in axes.iter().filter(|(_, k, _)| k != skip) {
+                    let _ = set_path(&mut without, &scene_key(key), values[0].clone());
+                }
+                check_scene(&without, path).is_ok()
+            });
+            return Err(bad(match culprit {
+                Some((section, key, values)) => {
+                    format!("[{section}] {key:?} = {}: not a valid scene key path or value: {e}", values[0])
+                }
+                None => format!("the first job's scene ([set] and the first value of each axis): {e}"),
+            }));
+        }
+        for (section, key, values) in &axes {
+            for value in values.iter().skip(1) {
+                let mut scene = reference.clone();
+                set_path(&mut scene, &scene_key(key), value.clone())
+                    .map_err(|e| bad(format!("[{section}] {key:?}: {e}")))?;
+                check_scene(&scene, path)
+                    .map_err(|e| bad(format!("[{section}] {key:?} = {value}: not a valid scene value: {e}")))?;
+            }
+        }
+        Ok(Campaign {
+            name: file.name.clone(),
+            path: path.into(),
+            text: text.to_string(),
+            master_seed: file.master_seed,
+            replicates: file.replicates as usize,
+            seed_scope: file.seed_scope,
+            base_scene: base_with_set,
+            set: file.set.into_iter().collect(),
+            grid: file.grid.into_iter().collect(),
+            zip: file.zip.into_iter().collect(),
+        })
+    }
+}
+
+/// Parses and validates a scene table; the error text is the scene's own (it names the key).
+pub fn check_scene(table: &toml::Table, campaign: &Path) -> Result<Scene, String> {
+    let text = toml::to_string(table).map_err(|e| e.to_string())?;
+    Scene::parse(&text, campaign).map_err(|e| {
+        let message = e.to_string();
+        // The scene error starts with the path we gave it; keep the part after it.
+        let prefix = format!("{}: ", campaign.display());
+        message.strip_prefix(&prefix).unwrap_or(&message).to_string()
+    })
+}

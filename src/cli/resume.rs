@@ -1,0 +1,45 @@
+//! `heterosph resume DIR [--retry-failed] [--threads N]`: runs the jobs of a recorded plan that have no
+//! committed result. Refuses when the campaign file changed since the plan was written.
+
+use super::Outcome;
+use crate::campaign::store::Store;
+use crate::campaign::{Campaign, Plan, plan};
+use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The campaign's results directory.
+    dir: PathBuf,
+    /// Run the failed jobs again too (same seeds).
+    #[arg(long)]
+    retry_failed: bool,
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+pub fn run(args: Args) -> Result<Outcome> {
+    let store = Store::open(&args.dir)?;
+    let plan_path = args.dir.join("plan.json");
+    let text = std::fs::read_to_string(&plan_path).with_context(|| format!("cannot read {}", plan_path.display()))?;
+    let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{} does not parse", plan_path.display()))?;
+    // The campaign file the plan came from: if it is still there and now expands differently, refuse.
+    let manifest: Option<serde_json::Value> =
+        std::fs::read_to_string(args.dir.join("manifest.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
+    let source = manifest.as_ref().and_then(|m| m["campaign_path"].as_str()).map(PathBuf::from);
+    let campaign_path = source.clone().unwrap_or_else(|| args.dir.join("campaign.toml"));
+    if let Some(path) = source.filter(|p| p.exists()) {
+        let campaign = Campaign::load(&path)?;
+        let now = plan::expand(&campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        if now.hash != plan.hash {
+            bail!(
+                "{}: {} changed since the plan was written (plan: {}; now: {}); submit it to a new directory, or restore it",
+                args.dir.display(),
+                path.display(),
+                plan.description,
+                now.description
+            );
+        }
+    }
+    super::submit::run_pending(&store, &plan, &campaign_path, args.threads, args.retry_failed)
+}

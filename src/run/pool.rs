@@ -1,0 +1,124 @@
+//! Runs a campaign's pending jobs on the rayon pool of the current thread budget. Each job is
+//! isolated: a divergence, a setup error or a panic becomes a failed result with its reason, and the
+//! campaign goes on. Every finished job is committed through the store as soon as it ends.
+
+use crate::campaign::store::{JobStatus, Store};
+use crate::campaign::{Job, Plan};
+use crate::metrics::{self, Metrics};
+use crate::scene::Scene;
+use crate::solver::{RunSummary, Simulation, StopReason};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// A job's result.json: the commit header first, then what the job was and what it gave.
+#[derive(Serialize)]
+struct JobResult<'a> {
+    job_id: &'a str,
+    plan_hash: &'a str,
+    index: usize,
+    status: JobStatus,
+    reason: Option<String>,
+    field: &'a str,
+    replicate: usize,
+    seed: u64,
+    seed_hex: String,
+    cell: &'a [(String, toml::Value)],
+    wall_time_s: f64,
+    summary: Option<&'a RunSummary>,
+    metrics: Option<&'a Metrics>,
+    scene: &'a toml::Table,
+}
+
+/// How one job ended, for the caller's count.
+#[derive(Clone, Debug)]
+pub struct JobReport {
+    pub index: usize,
+    pub status: JobStatus,
+    pub reason: Option<String>,
+}
+
+fn simulate(job: &Job, campaign_path: &Path) -> Result<(RunSummary, Metrics), String> {
+    let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
+    let scene = Scene::parse(&text, campaign_path).map_err(|e| e.to_string())?;
+    let mut sim = Simulation::new(scene.setup()).map_err(|e| e.to_string())?;
+    let summary = sim.run();
+    let metrics = metrics::evaluate(&scene, &sim, &summary);
+    Ok((summary, metrics))
+}
+
+/// Runs `pending` (in plan order as far as the pool allows), committing each as it ends.
+pub fn run_jobs(store: &Store, plan: &Plan, pending: &[&Job], campaign_path: &Path) -> Vec<JobReport> {
+    let finished = AtomicUsize::new(0);
+    let total = pending.len();
+    let mut reports: Vec<JobReport> = pending
+        .par_iter()
+        .map(|job| {
+            let started = Instant::now();
+            let outcome = catch_unwind(AssertUnwindSafe(|| simulate(job, campaign_path))).unwrap_or_else(|panic| {
+                let message = panic
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_else(|| "unknown panic".into());
+                Err(format!("panic: {message}"))
+            });
+            let wall_time_s = started.elapsed().as_secs_f64();
+            let (status, reason, summary, metrics) = match &outcome {
+                Ok((summary, metrics)) => match &summary.stop_reason {
+                    StopReason::Diverged(why) => {
+                        (JobStatus::Failed, Some(format!("diverged: {why}")), Some(summary), Some(metrics))
+                    }
+                    _ => (JobStatus::Ok, None, Some(summary), Some(metrics)),
+                },
+                Err(why) => (JobStatus::Failed, Some(why.clone()), None, None),
+            };
+            let result = JobResult {
+                job_id: &job.id,
+                plan_hash: &plan.hash,
+                index: job.index,
+                status,
+                reason: reason.clone(),
+                field: &job.field,
+                replicate: job.replicate,
+                seed: job.seed,
+                seed_hex: format!("{:016x}", job.seed),
+                cell: &job.cell,
+                wall_time_s,
+                summary,
+                metrics,
+                scene: &job.scene,
+            };
+            let mut files = Vec::new();
+            if let Some(s) = summary {
+                files.push(("history.csv", crate::export::history::history_csv(s).into_bytes()));
+            }
+            let committed = serde_json::to_vec_pretty(&result)
+                .map_err(|e| e.to_string())
+                .and_then(|json| store.commit(job, &files, &json).map_err(|e| format!("{e:#}")));
+            let (status, reason) = match committed {
+                Ok(()) => (status, reason),
+                Err(why) => (JobStatus::Failed, Some(format!("not committed: {why}"))),
+            };
+            let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+            let residual =
+                metrics.and_then(|m| m.projectile).map(|p| format!(", V_r {:.1} m/s", p.residual_velocity_m_s));
+            eprintln!(
+                "[{n}/{total}] job {} #{} ({}, replicate {}) {:?}{} in {wall_time_s:.1} s{}",
+                job.id,
+                job.index,
+                job.field,
+                job.replicate,
+                status,
+                residual.unwrap_or_default(),
+                reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
+            );
+            JobReport { index: job.index, status, reason }
+        })
+        .collect();
+    reports.sort_by_key(|r| r.index);
+    reports
+}

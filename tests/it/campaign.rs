@@ -1,0 +1,175 @@
+//! Campaigns end to end: the plan's expansion and stable ids, bad campaign files, kill and resume,
+//! thread-count independence, and a failed job that leaves the others standing.
+
+use crate::support::repo_path;
+use heterosph::campaign::{Campaign, plan};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn heterosph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_heterosph"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("heterosph-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A quick campaign on the coarse paper target (10 mm, 50 us): about a second a job.
+fn quick_campaign(dir: &Path, name: &str, extra: &str) -> PathBuf {
+    let scene = repo_path("campaigns/scenes/paper-target.toml");
+    let text = format!(
+        "name = \"{name}\"\nmaster_seed = 7\nreplicates = 2\nscene = {:?}\n[set]\n\"block.spacing_m\" = 0.01\n\
+         \"numerics.end_time_s\" = 5e-5\n\"heterogeneity.distribution\" = \"uniform\"\n\"heterogeneity.amplitude\" = 0.2\n\
+         [grid]\nfield = [\"homogeneous\", \"random\", \"depth_projection\"]\n{extra}",
+        scene.display().to_string()
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn plan_expands_as_a_product_with_stable_ids_and_common_seeds() {
+    let dir = temp_dir("plan");
+    let path = quick_campaign(&dir, "plan", "");
+    let a = plan::expand(&Campaign::load(&path).unwrap()).unwrap();
+    let b = plan::expand(&Campaign::load(&path).unwrap()).unwrap();
+    assert_eq!(a.description, "3 field x 2 replicates = 6 jobs");
+    let ids = |p: &plan::Plan| p.jobs.iter().map(|j| j.id.clone()).collect::<Vec<_>>();
+    assert_eq!(ids(&a), ids(&b));
+    assert_eq!(a.hash, b.hash);
+    let unique: std::collections::BTreeSet<_> = ids(&a).into_iter().collect();
+    assert_eq!(unique.len(), 6);
+    // Seed scope "replicate": replicate r has the same seed in every cell.
+    for r in 0..2 {
+        let seeds: std::collections::BTreeSet<u64> =
+            a.jobs.iter().filter(|j| j.replicate == r).map(|j| j.seed).collect();
+        assert_eq!(seeds.len(), 1);
+    }
+    // A changed value changes the ids of the jobs it touches, and only those.
+    let changed = std::fs::read_to_string(&path).unwrap().replace("\"depth_projection\"", "\"laminar_projection\"");
+    let c = plan::expand(&Campaign::parse(&changed, &path).unwrap()).unwrap();
+    assert_eq!(ids(&a)[..4], ids(&c)[..4]);
+    assert!(ids(&a)[4..].iter().all(|id| !ids(&c).contains(id)));
+    // Seed scope "job": every job its own seed.
+    let per_job = format!("seed_scope = \"job\"\n{}", std::fs::read_to_string(&path).unwrap());
+    let d = plan::expand(&Campaign::parse(&per_job, &path).unwrap()).unwrap();
+    let seeds: std::collections::BTreeSet<u64> = d.jobs.iter().map(|j| j.seed).collect();
+    assert_eq!(seeds.len(), 6);
+    let output = heterosph().arg("plan").arg(&path).output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("3 field x 2 replicates = 6 jobs") && stdout.contains(&a.jobs[5].id));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_campaign_files_give_their_expected_message() {
+    let mut checked = 0;
+    for entry in std::fs::read_dir(repo_path("tests/fixtures/bad-campaigns")).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expected = text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).unwrap();
+        let message = match Campaign::load(&path).map(|c| plan::expand(&c)) {
+            Ok(Ok(_)) => panic!("{} was accepted", path.display()),
+            Ok(Err(e)) => e,
+            Err(e) => e.to_string(),
+        };
+        assert!(message.contains(expected), "{}:\n  got:      {message}\n  expected: {expected}", path.display());
+        assert!(message.starts_with(&path.display().to_string()), "must name the file: {message}");
+        checked += 1;
+    }
+    assert!(checked >= 6);
+}
+
+/// Every job's result.json, keyed by job id, without the wall-clock fields.
+fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> {
+    let mut out = std::collections::BTreeMap::new();
+    for entry in std::fs::read_dir(dir.join("jobs")).unwrap() {
+        let path = entry.unwrap().path().join("result.json");
+        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("wall_time_s");
+        let summary = v["summary"].as_object_mut().unwrap();
+        for timing in ["wall_time_s", "particle_steps_per_s", "threads"] {
+            summary.remove(timing);
+        }
+        out.insert(v["job_id"].as_str().unwrap().to_string(), v);
+    }
+    out
+}
+
+#[test]
+fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on_other_threads() {
+    let dir = temp_dir("resume");
+    let path = quick_campaign(&dir, "resume", "");
+    let (killed, whole) = (dir.join("killed"), dir.join("whole"));
+    let mut child = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&killed).arg(&path).spawn().unwrap();
+    // Wait for two committed jobs, then SIGKILL mid-campaign.
+    let committed = |d: &Path| {
+        std::fs::read_dir(d.join("jobs"))
+            .map_or(0, |it| it.filter(|e| e.as_ref().unwrap().path().join("result.json").exists()).count())
+    };
+    let started = std::time::Instant::now();
+    while committed(&killed) < 2 {
+        assert!(started.elapsed().as_secs() < 120, "no job finished in 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = results(&killed);
+    assert!(before.len() >= 2 && before.len() < 6, "killed after {} jobs", before.len());
+    let status = heterosph().arg("status").arg(&killed).output().unwrap();
+    assert_eq!(status.status.code(), Some(1), "pending jobs remain");
+    assert!(String::from_utf8_lossy(&status.stdout).contains(&format!("done {}", before.len())));
+    let resume = heterosph().args(["resume", "--threads", "1"]).arg(&killed).output().unwrap();
+    assert_eq!(resume.status.code(), Some(0), "{}", String::from_utf8_lossy(&resume.stderr));
+    let stderr = String::from_utf8_lossy(&resume.stderr);
+    assert!(stderr.contains(&format!("{} to run", 6 - before.len())), "{stderr}");
+    let after = results(&killed);
+    // The jobs finished before the kill were not run again: their results are the same bytes.
+    for id in before.keys() {
+        assert_eq!(before[id], after[id]);
+    }
+    // The same campaign uninterrupted, on 2 threads, gives the same rows (timings aside).
+    let run = heterosph().args(["submit", "--threads", "2", "--out"]).arg(&whole).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(0));
+    assert_eq!(after, results(&whole));
+    // A changed campaign is refused on resume, with what changed.
+    std::fs::write(&path, std::fs::read_to_string(&path).unwrap().replace("replicates = 2", "replicates = 3")).unwrap();
+    let refused = heterosph().arg("resume").arg(&killed).output().unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("changed since the plan was written"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_diverging_job_fails_alone_with_its_reason() {
+    let dir = temp_dir("diverge");
+    // An elastic cantilever without viscosity, at ten times the stable time step: the job built to
+    // diverge, beside the same job at the default step.
+    let path = dir.join("diverge.toml");
+    std::fs::write(
+        &path,
+        "name = \"diverge\"\n[scene]\nname = \"block\"\n[scene.block]\nsize_m = [0.03, 0.006, 0.008]\nspacing_m = 0.001\n\
+         [scene.material]\ndensity_kg_m3 = 2207.0\nbulk_modulus_pa = 14.15e9\nshear_modulus_pa = 12.92e9\n\
+         [scene.initial]\nvelocity_m_s = [1.0, 0.5, -0.3]\n[[scene.boundary]]\nfaces = [\"x_min\"]\n\
+         [scene.numerics]\nviscosity_q1 = 0.0\nviscosity_q2 = 0.0\nend_time_s = 3e-5\n\
+         [grid]\n\"numerics.dt_safety\" = [0.1, 1.0]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let rows = results(&out);
+    assert_eq!(rows.len(), 2);
+    let failed: Vec<_> = rows.values().filter(|r| r["status"] == "failed").collect();
+    let ok: Vec<_> = rows.values().filter(|r| r["status"] == "ok").collect();
+    assert_eq!((failed.len(), ok.len()), (1, 1));
+    assert!(failed[0]["reason"].as_str().unwrap().starts_with("diverged"), "{}", failed[0]["reason"]);
+    assert_eq!(failed[0]["scene"]["numerics"]["dt_safety"], 1.0);
+    let status = heterosph().arg("status").arg(&out).output().unwrap();
+    assert!(String::from_utf8_lossy(&status.stdout).contains("done 1  failed 1  pending 0  total 2"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
