@@ -23,3 +23,4 @@ pub mod metrics;
 pub mod run;
 pub mod scene;
 pub mod solver;
+pub mod stats;

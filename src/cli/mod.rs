@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand. Exit codes: 0 all ok, 1 a run failed (its result is
 //! still written), 2 bad input or an I/O error.
 
+mod export;
 mod fields;
 mod plan;
 mod resume;
@@ -32,6 +33,8 @@ enum Command {
     Resume(resume::Args),
     /// Done / failed / pending counts of a results directory.
     Status(status::Args),
+    /// Write summary.csv and stats.csv of a results directory.
+    Export(export::Args),
 }
 
 /// What a command ended with.
@@ -49,6 +52,7 @@ pub fn main() -> ExitCode {
         Command::Submit(args) => submit::run(args),
         Command::Resume(args) => resume::run(args),
         Command::Status(args) => status::run(args),
+        Command::Export(args) => export::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

@@ -3,3 +3,4 @@
 
 pub mod field_map;
 pub mod history;
+pub mod summary;

@@ -171,5 +171,12 @@ fn a_diverging_job_fails_alone_with_its_reason() {
     assert_eq!(failed[0]["scene"]["numerics"]["dt_safety"], 1.0);
     let status = heterosph().arg("status").arg(&out).output().unwrap();
     assert!(String::from_utf8_lossy(&status.stdout).contains("done 1  failed 1  pending 0  total 2"));
+    // The failed job keeps its row in the summary, with its status, reason and NaN metrics.
+    assert_eq!(heterosph().arg("export").arg(&out).status().unwrap().code(), Some(0));
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let failed_row = summary.lines().find(|l| l.contains(",failed,")).unwrap();
+    assert!(failed_row.contains("diverged") && failed_row.ends_with("NaN"), "{failed_row}");
+    assert_eq!(summary.lines().count(), 3);
+    assert!(std::fs::read_to_string(out.join("stats.csv")).unwrap().lines().count() > 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }

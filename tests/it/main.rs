@@ -12,4 +12,5 @@ mod metrics;
 mod neighbours;
 mod patch;
 mod scene_files;
+mod stats;
 mod support;

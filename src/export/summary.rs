@@ -1,0 +1,135 @@
+//! The campaign tables: `summary.csv` (one row per job, failed jobs included with their status and
+//! reason) and `stats.csv` (one row per group x metric), read from the committed result files.
+//! Units are in the column names. (Parquet, through polars, follows.)
+
+use crate::campaign::Plan;
+use crate::stats::{self, MetricStats, Outcome};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The metrics a summary row carries: column name and JSON pointer into result.json.
+pub const METRICS: [(&str, &str); 9] = [
+    ("residual_velocity_m_s", "/metrics/projectile/residual_velocity_m_s"),
+    ("damaged_fraction_1", "/metrics/damage/damaged_fraction_1"),
+    ("mean_damage_1", "/metrics/damage/mean_damage_1"),
+    ("front_crater_area_m2", "/metrics/damage/front_crater_area_m2"),
+    ("rear_spall_area_m2", "/metrics/damage/rear_spall_area_m2"),
+    ("crack_count_1", "/metrics/damage/crack_count"),
+    ("asymmetry_index_1", "/metrics/symmetry/asymmetry_index"),
+    ("fourfold_fraction_1", "/metrics/angular_spectrum/fourfold_fraction_1"),
+    ("energy_error_1", "/summary/max_relative_energy_error"),
+];
+
+/// One job's row.
+pub struct Row {
+    pub index: usize,
+    pub id: String,
+    pub field: String,
+    pub replicate: usize,
+    pub seed_hex: String,
+    pub cell: Vec<(String, String)>,
+    pub status: String,
+    pub reason: String,
+    pub wall_time_s: f64,
+    pub metrics: BTreeMap<String, f64>,
+}
+
+/// The rows of every job of the plan that has a committed result, in plan order.
+pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
+    let mut out = Vec::new();
+    for job in &plan.jobs {
+        let Ok(text) = std::fs::read_to_string(dir.join("jobs").join(&job.id).join("result.json")) else {
+            continue;
+        };
+        let Ok(r) = serde_json::from_str::<serde_json::Value>(&text) else {
+            continue;
+        };
+        if r["plan_hash"] != plan.hash.as_str() {
+            continue;
+        }
+        let metrics = METRICS
+            .iter()
+            .map(|(name, pointer)| (name.to_string(), r.pointer(pointer).and_then(|v| v.as_f64()).unwrap_or(f64::NAN)))
+            .collect();
+        out.push(Row {
+            index: job.index,
+            id: job.id.clone(),
+            field: job.field.clone(),
+            replicate: job.replicate,
+            seed_hex: format!("{:016x}", job.seed),
+            cell: job.cell.iter().filter(|(k, _)| k != "field").map(|(k, v)| (k.clone(), v.to_string())).collect(),
+            status: r["status"].as_str().unwrap_or("unknown").to_string(),
+            reason: r["reason"].as_str().unwrap_or("").to_string(),
+            wall_time_s: r["wall_time_s"].as_f64().unwrap_or(f64::NAN),
+            metrics,
+        });
+    }
+    out
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_string() }
+}
+
+/// summary.csv: one row per job; a failed job's metrics are NaN.
+pub fn summary_csv(rows: &[Row]) -> String {
+    let cell_keys: Vec<String> =
+        rows.first().map(|r| r.cell.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
+    let mut header =
+        vec!["index", "job_id", "field", "replicate", "seed_hex"].into_iter().map(String::from).collect::<Vec<_>>();
+    header.extend(cell_keys.iter().cloned());
+    header.extend(["status", "reason", "wall_time_s"].map(String::from));
+    header.extend(METRICS.iter().map(|(n, _)| n.to_string()));
+    let mut csv = header.join(",") + "\n";
+    for r in rows {
+        let ok = r.status == "ok";
+        let mut cells =
+            vec![r.index.to_string(), r.id.clone(), r.field.clone(), r.replicate.to_string(), r.seed_hex.clone()];
+        cells.extend(r.cell.iter().map(|(_, v)| csv_field(v)));
+        cells.extend([r.status.clone(), csv_field(&r.reason), format!("{}", r.wall_time_s)]);
+        cells.extend(METRICS.iter().map(|(n, _)| if ok { format!("{}", r.metrics[*n]) } else { "NaN".into() }));
+        csv += &(cells.join(",") + "\n");
+    }
+    csv
+}
+
+pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
+    rows.iter()
+        .map(|r| Outcome {
+            field: r.field.clone(),
+            point: r.cell.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" "),
+            ok: r.status == "ok",
+            metrics: r.metrics.clone(),
+        })
+        .collect()
+}
+
+/// stats.csv: one row per group x metric.
+pub fn stats_csv(stats: &[MetricStats]) -> String {
+    let mut csv = String::from("field,point,metric,n,mean,std,ci95_lo,ci95_hi,p05,p50,p95,mann_whitney_p,ks_p\n");
+    let opt = |p: Option<f64>| p.map_or(String::new(), |v| format!("{v}"));
+    for s in stats {
+        csv += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            s.field,
+            csv_field(&s.point),
+            s.metric,
+            s.n,
+            s.mean,
+            s.std,
+            s.ci95_lo,
+            s.ci95_hi,
+            s.p05,
+            s.p50,
+            s.p95,
+            opt(s.mann_whitney_p),
+            opt(s.ks_p)
+        );
+    }
+    csv
+}
+
+/// Aggregates the rows into statistics.
+pub fn statistics(rows: &[Row]) -> Vec<MetricStats> {
+    stats::aggregate(&outcomes(rows))
+}
