@@ -3,6 +3,7 @@
 use super::Outcome;
 use crate::campaign::{Campaign, plan};
 use anyhow::{Result, anyhow};
+use std::io::Write;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -14,19 +15,20 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Outcome> {
     let campaign = Campaign::load(&args.campaign)?;
     let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
-    println!("{}: {}", campaign.name, plan.description);
-    println!("plan hash {}", plan.hash);
-    for job in &plan.jobs {
-        let cell: Vec<String> = job.cell.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        println!(
-            "{:>5} {} {} replicate {} seed {:016x} {}",
-            job.index,
-            job.id,
-            job.field,
-            job.replicate,
-            job.seed,
-            cell.join(" ")
-        );
+    let mut out = std::io::stdout().lock();
+    let mut print = || -> std::io::Result<()> {
+        writeln!(out, "{}: {}", campaign.name, plan.description)?;
+        writeln!(out, "plan hash {}", plan.hash)?;
+        for job in &plan.jobs {
+            let cell: Vec<String> = job.cell.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            let (index, id, field, replicate, seed) = (job.index, &job.id, &job.field, job.replicate, job.seed);
+            writeln!(out, "{index:>5} {id} {field} replicate {replicate} seed {seed:016x} {}", cell.join(" "))?;
+        }
+        Ok(())
+    };
+    // A closed pipe (`plan ... | head`) is the reader's choice, not an error.
+    match print() {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(Outcome::Ok),
     }
-    Ok(Outcome::Ok)
 }

@@ -180,3 +180,33 @@ fn a_diverging_job_fails_alone_with_its_reason() {
     assert!(std::fs::read_to_string(out.join("stats.csv")).unwrap().lines().count() > 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_second_submit_on_the_same_directory_is_refused_while_the_first_holds_the_lock() {
+    let dir = temp_dir("lock");
+    let path = quick_campaign(&dir, "lock", "");
+    let out = dir.join("out");
+    let mut first = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&out).arg(&path).spawn().unwrap();
+    let started = std::time::Instant::now();
+    while !out.join("plan.json").exists() {
+        assert!(started.elapsed().as_secs() < 60);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let second = heterosph().args(["submit", "--out"]).arg(&out).arg(&path).output().unwrap();
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert_eq!(second.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&second.stderr).contains("holds this campaign's lock"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn shipped_campaigns_plan() {
+    for (file, description) in [
+        ("campaigns/smoke.toml", "3 field x 2 replicates = 6 jobs"),
+        ("campaigns/paper.toml", "5 field x 16 replicates = 80 jobs"),
+    ] {
+        let p = plan::expand(&Campaign::load(&repo_path(file)).unwrap()).unwrap();
+        assert_eq!(p.description, description, "{file}");
+    }
+}
