@@ -16,6 +16,9 @@ pub struct Args {
     retry_failed: bool,
     #[arg(long)]
     threads: Option<usize>,
+    /// Wall-clock limit per job (s).
+    #[arg(long)]
+    job_deadline_s: Option<f64>,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -41,5 +44,5 @@ pub fn run(args: Args) -> Result<Outcome> {
             );
         }
     }
-    super::submit::run_pending(&store, &plan, &campaign_path, args.threads, args.retry_failed)
+    super::submit::run_pending(&store, &plan, &campaign_path, args.threads, args.job_deadline_s, args.retry_failed)
 }

@@ -100,6 +100,6 @@ pub fn run(args: Args) -> Result<Outcome> {
     }
     Ok(match summary.stop_reason {
         StopReason::EndTime | StopReason::ProjectileExited => Outcome::Ok,
-        StopReason::Diverged(_) => Outcome::Failed,
+        StopReason::Diverged(_) | StopReason::Interrupted | StopReason::Deadline => Outcome::Failed,
     })
 }

@@ -18,6 +18,9 @@ pub struct Args {
     /// Worker threads, shared by the jobs and the loops inside them (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Wall-clock limit per job (s): a job past it fails with that reason.
+    #[arg(long)]
+    job_deadline_s: Option<f64>,
 }
 
 /// Provenance of a submit or resume (DESIGN.md "Results layout").
@@ -53,7 +56,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let dir = args.out.unwrap_or_else(|| Path::new("results").join(&campaign.name));
     let store = Store::open(&dir)?;
     store.record_plan(&campaign.text, &plan)?;
-    run_pending(&store, &plan, &args.campaign, args.threads, false)
+    run_pending(&store, &plan, &args.campaign, args.threads, args.job_deadline_s, false)
 }
 
 /// Runs the jobs of `plan` without a committed result (and the failed ones with `retry_failed`).
@@ -62,8 +65,13 @@ pub fn run_pending(
     plan: &Plan,
     campaign_path: &Path,
     threads: Option<usize>,
+    deadline_s: Option<f64>,
     retry_failed: bool,
 ) -> Result<Outcome> {
+    if deadline_s.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
+        anyhow::bail!("--job-deadline-s {}: must be positive", deadline_s.unwrap_or(0.0));
+    }
+    crate::run::interrupt::install().map_err(|e| anyhow!("cannot install the signal handlers: {e}"))?;
     let started = unix_now();
     let pending: Vec<_> = plan
         .jobs
@@ -91,8 +99,9 @@ pub fn run_pending(
     };
     let manifest_path = store.dir.join("manifest.json");
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
-    let reports =
-        crate::run::with_threads(threads, || crate::run::pool::run_jobs(store, plan, &pending, campaign_path))?;
+    let reports = crate::run::with_threads(threads, || {
+        crate::run::pool::run_jobs(store, plan, &pending, campaign_path, deadline_s)
+    })?;
     manifest.finished_unix_s = Some(unix_now());
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     let status = store.status(plan);
@@ -101,5 +110,13 @@ pub fn run_pending(
         "{}: {} done, {} failed, {} pending of {} ({} failed in this run)",
         plan.campaign, status.done, status.failed, status.pending, status.total, failed_now
     );
+    if crate::run::interrupt::requested() {
+        eprintln!(
+            "{}: interrupted; {} jobs left uncommitted: `heterosph resume {}` finishes them",
+            plan.campaign,
+            status.pending,
+            store.dir.display()
+        );
+    }
     Ok(if status.failed > 0 || status.pending > 0 { Outcome::Failed } else { Outcome::Ok })
 }

@@ -2,6 +2,7 @@
 //! isolated: a divergence, a setup error or a panic becomes a failed result with its reason, and the
 //! campaign goes on. Every finished job is committed through the store as soon as it ends.
 
+use super::interrupt;
 use crate::campaign::store::{JobStatus, Store};
 use crate::campaign::{Job, Plan};
 use crate::metrics::{self, Metrics};
@@ -41,34 +42,57 @@ pub struct JobReport {
     pub reason: Option<String>,
 }
 
-fn simulate(job: &Job, campaign_path: &Path) -> Result<(RunSummary, Metrics), String> {
+fn simulate(job: &Job, campaign_path: &Path, deadline: Option<f64>) -> Result<(RunSummary, Metrics), String> {
     let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
     let scene = Scene::parse(&text, campaign_path).map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(scene.setup()).map_err(|e| e.to_string())?;
-    let summary = sim.run();
+    let deadline = deadline.map(|s| Instant::now() + std::time::Duration::from_secs_f64(s));
+    let summary = sim.run_until(Some(interrupt::flag()), deadline);
     let metrics = metrics::evaluate(&scene, &sim, &summary);
     Ok((summary, metrics))
 }
 
-/// Runs `pending` (in plan order as far as the pool allows), committing each as it ends.
-pub fn run_jobs(store: &Store, plan: &Plan, pending: &[&Job], campaign_path: &Path) -> Vec<JobReport> {
+/// Runs `pending` (in plan order as far as the pool allows), committing each as it ends. A job that
+/// passes `deadline_s` of wall time fails with that reason; once a signal arrives no job starts and
+/// the running ones stop uncommitted (they stay pending for `resume`).
+pub fn run_jobs(
+    store: &Store,
+    plan: &Plan,
+    pending: &[&Job],
+    campaign_path: &Path,
+    deadline_s: Option<f64>,
+) -> Vec<JobReport> {
     let finished = AtomicUsize::new(0);
     let total = pending.len();
     let mut reports: Vec<JobReport> = pending
         .par_iter()
-        .map(|job| {
+        .filter_map(|job| {
+            if interrupt::requested() {
+                return None;
+            }
             let started = Instant::now();
-            let outcome = catch_unwind(AssertUnwindSafe(|| simulate(job, campaign_path))).unwrap_or_else(|panic| {
-                let message = panic
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_else(|| "unknown panic".into());
-                Err(format!("panic: {message}"))
-            });
+            let outcome =
+                catch_unwind(AssertUnwindSafe(|| simulate(job, campaign_path, deadline_s))).unwrap_or_else(|panic| {
+                    let message = panic
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_else(|| "unknown panic".into());
+                    Err(format!("panic: {message}"))
+                });
             let wall_time_s = started.elapsed().as_secs_f64();
+            if outcome.as_ref().is_ok_and(|(s, _)| s.stop_reason == StopReason::Interrupted) {
+                eprintln!("job {} #{} interrupted: not committed", job.id, job.index);
+                return None;
+            }
             let (status, reason, summary, metrics) = match &outcome {
                 Ok((summary, metrics)) => match &summary.stop_reason {
+                    StopReason::Deadline => (
+                        JobStatus::Failed,
+                        Some(format!("deadline: {:.1} s of wall time passed", deadline_s.unwrap_or(0.0))),
+                        Some(summary),
+                        Some(metrics),
+                    ),
                     StopReason::Diverged(why) => {
                         (JobStatus::Failed, Some(format!("diverged: {why}")), Some(summary), Some(metrics))
                     }
@@ -116,7 +140,7 @@ pub fn run_jobs(store: &Store, plan: &Plan, pending: &[&Job], campaign_path: &Pa
                 residual.unwrap_or_default(),
                 reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
             );
-            JobReport { index: job.index, status, reason }
+            Some(JobReport { index: job.index, status, reason })
         })
         .collect();
     reports.sort_by_key(|r| r.index);

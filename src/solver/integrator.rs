@@ -50,6 +50,10 @@ pub enum StopReason {
     /// The projectile left the block, its contact force stayed zero and the damage stopped
     /// changing over the settling window.
     ProjectileExited,
+    /// The caller asked the run to stop (a signal); the state is incomplete.
+    Interrupted,
+    /// The run's wall-clock deadline passed; the state is incomplete.
+    Deadline,
     /// The state became unphysical; the detail says how.
     Diverged(String),
 }
@@ -729,6 +733,11 @@ impl Simulation {
     /// projectile has left (see `StopReason::ProjectileExited`). An energy balance off by more than
     /// half the energy in the system counts as divergence.
     pub fn run(&mut self) -> RunSummary {
+        self.run_until(None, None)
+    }
+
+    /// `run`, stopping early when `stop` is set or `deadline` passes (checked every step).
+    pub fn run_until(&mut self, stop: Option<&std::sync::atomic::AtomicBool>, deadline: Option<Instant>) -> RunSummary {
         let started = Instant::now();
         let end = self.numerics.end_time;
         let interval = self.numerics.output_interval;
@@ -739,6 +748,14 @@ impl Simulation {
         // The last step lands on or just past the end time; the 1e-9 margin keeps a round-off
         // remainder from adding one more step.
         while self.time < end * (1.0 - 1e-9) {
+            if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+                stop_reason = StopReason::Interrupted;
+                break;
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                stop_reason = StopReason::Deadline;
+                break;
+            }
             if let Err(why) = self.step() {
                 stop_reason = StopReason::Diverged(why);
                 break;

@@ -210,3 +210,61 @@ fn shipped_campaigns_plan() {
         assert_eq!(p.description, description, "{file}");
     }
 }
+
+#[test]
+fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
+    let dir = temp_dir("sigterm");
+    let path = quick_campaign(&dir, "sigterm", "");
+    let out = dir.join("out");
+    let child = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&out).arg(&path).spawn().unwrap();
+    let committed = |d: &Path| {
+        std::fs::read_dir(d.join("jobs"))
+            .map_or(0, |it| it.filter(|e| e.as_ref().unwrap().path().join("result.json").exists()).count())
+    };
+    let started = std::time::Instant::now();
+    while committed(&out) < 1 {
+        assert!(started.elapsed().as_secs() < 120);
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let term = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(term.success());
+    let output = child.wait_with_output().unwrap();
+    // It exits by itself, non-zero, saying what is left.
+    assert_eq!(output.status.code(), Some(1));
+    let done = committed(&out);
+    assert!(done < 6, "all jobs ran despite SIGTERM");
+    // Nothing half-written: no temporary files, and every job directory that exists is committed.
+    for entry in std::fs::read_dir(out.join("jobs")).unwrap() {
+        let job = entry.unwrap().path();
+        for file in std::fs::read_dir(&job).unwrap() {
+            let name = file.unwrap().file_name().into_string().unwrap();
+            assert!(!name.ends_with(".tmp"), "{} left {name}", job.display());
+        }
+    }
+    let resume = heterosph().arg("resume").arg(&out).output().unwrap();
+    assert_eq!(resume.status.code(), Some(0), "{}", String::from_utf8_lossy(&resume.stderr));
+    assert_eq!(committed(&out), 6);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_job_past_its_deadline_fails_with_that_reason() {
+    let dir = temp_dir("deadline");
+    let path = quick_campaign(&dir, "deadline", "");
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--job-deadline-s", "0.05", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let rows = results_raw(&out);
+    assert_eq!(rows.len(), 6);
+    assert!(rows.iter().all(|r| r["status"] == "failed" && r["reason"].as_str().unwrap().starts_with("deadline")));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn results_raw(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_dir(dir.join("jobs"))
+        .unwrap()
+        .map(|e| {
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path().join("result.json")).unwrap()).unwrap()
+        })
+        .collect()
+}
