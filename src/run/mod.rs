@@ -4,6 +4,7 @@
 
 pub mod interrupt;
 pub mod pool;
+pub mod progress;
 
 /// Runs `work` on a rayon pool of `threads` workers (all cores when `None`).
 pub fn with_threads<R: Send>(

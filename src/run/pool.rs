@@ -62,6 +62,7 @@ pub fn run_jobs(
     campaign_path: &Path,
     deadline_s: Option<f64>,
 ) -> Vec<JobReport> {
+    let progress = super::progress::Progress::new(pending.len());
     let finished = AtomicUsize::new(0);
     let total = pending.len();
     let mut reports: Vec<JobReport> = pending
@@ -130,7 +131,7 @@ pub fn run_jobs(
             let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
             let residual =
                 metrics.and_then(|m| m.projectile).map(|p| format!(", V_r {:.1} m/s", p.residual_velocity_m_s));
-            eprintln!(
+            let line = format!(
                 "[{n}/{total}] job {} #{} ({}, replicate {}) {:?}{} in {wall_time_s:.1} s{}",
                 job.id,
                 job.index,
@@ -140,9 +141,11 @@ pub fn run_jobs(
                 residual.unwrap_or_default(),
                 reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
             );
+            progress.finished(&line, status == JobStatus::Failed);
             Some(JobReport { index: job.index, status, reason })
         })
         .collect();
+    progress.finish();
     reports.sort_by_key(|r| r.index);
     reports
 }
