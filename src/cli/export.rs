@@ -1,4 +1,5 @@
-//! `heterosph export DIR`: summary.csv and stats.csv from the committed result files of all shards.
+//! `heterosph export DIR [--format parquet|csv]`: the summary, statistics and history tables from the
+//! committed result files (of every shard).
 
 use super::Outcome;
 use crate::campaign::Plan;
@@ -7,10 +8,19 @@ use crate::export::summary;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Parquet,
+    Csv,
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     /// The campaign's results directory.
     dir: PathBuf,
+    /// summary/stats/histories as Parquet (zstd), or summary/stats as CSV.
+    #[arg(long, value_enum, default_value = "parquet")]
+    format: Format,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -18,11 +28,17 @@ pub fn run(args: Args) -> Result<Outcome> {
     let text = std::fs::read_to_string(&plan_path).with_context(|| format!("cannot read {}", plan_path.display()))?;
     let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{} does not parse", plan_path.display()))?;
     let rows = summary::rows(&args.dir, &plan);
-    write_atomically(&args.dir.join("summary.csv"), summary::summary_csv(&rows).as_bytes())?;
     let stats = summary::statistics(&rows);
-    write_atomically(&args.dir.join("stats.csv"), summary::stats_csv(&stats).as_bytes())?;
+    let written = match args.format {
+        Format::Csv => {
+            write_atomically(&args.dir.join("summary.csv"), summary::summary_csv(&rows).as_bytes())?;
+            write_atomically(&args.dir.join("stats.csv"), summary::stats_csv(&stats).as_bytes())?;
+            "summary.csv and stats.csv"
+        }
+        Format::Parquet => write_parquet(&args.dir, &rows, &stats)?,
+    };
     eprintln!(
-        "{}: {} of {} jobs exported ({} failed); {} statistics rows; wrote summary.csv and stats.csv in {}",
+        "{}: {} of {} jobs exported ({} failed); {} statistics rows; wrote {written} in {}",
         plan.campaign,
         rows.len(),
         plan.jobs.len(),
@@ -31,4 +47,22 @@ pub fn run(args: Args) -> Result<Outcome> {
         args.dir.display()
     );
     Ok(if rows.len() == plan.jobs.len() { Outcome::Ok } else { Outcome::Failed })
+}
+
+#[cfg(feature = "parquet")]
+fn write_parquet(
+    dir: &std::path::Path,
+    rows: &[summary::Row],
+    stats: &[crate::stats::MetricStats],
+) -> Result<&'static str> {
+    use crate::export::parquet;
+    parquet::write_summary(&dir.join("summary.parquet"), rows)?;
+    parquet::write_stats(&dir.join("stats.parquet"), stats)?;
+    parquet::write_histories(&dir.join("histories.parquet"), rows)?;
+    Ok("summary.parquet, stats.parquet and histories.parquet")
+}
+
+#[cfg(not(feature = "parquet"))]
+fn write_parquet(_: &std::path::Path, _: &[summary::Row], _: &[crate::stats::MetricStats]) -> Result<&'static str> {
+    anyhow::bail!("this build has no Parquet support (cargo feature `parquet`); use --format csv")
 }

@@ -3,4 +3,6 @@
 
 pub mod field_map;
 pub mod history;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod summary;

@@ -32,6 +32,35 @@ pub struct Row {
     pub reason: String,
     pub wall_time_s: f64,
     pub metrics: BTreeMap<String, f64>,
+    /// Per sample: time (s), projectile speed along its axis (m/s), contact force along it (N),
+    /// target kinetic, internal energy and balance error (J).
+    pub history: Vec<[f64; 6]>,
+}
+
+fn history_of(r: &serde_json::Value) -> Vec<[f64; 6]> {
+    let samples = r.pointer("/summary/history").and_then(|h| h.as_array()).cloned().unwrap_or_default();
+    let f = |v: &serde_json::Value, p: &str| v.pointer(p).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
+    samples
+        .iter()
+        .map(|s| {
+            let e = &s["energy"];
+            let balance = ["kinetic_j", "projectile_kinetic_j", "internal_j", "viscous_j", "hourglass_j", "contact_j"]
+                .iter()
+                .map(|k| e[k].as_f64().unwrap_or(f64::NAN))
+                .sum::<f64>()
+                - f(e, "/boundary_work_j")
+                - f(e, "/initial_j");
+            // Normal impact flies in -z: the axial speed and force are the negated z components.
+            [
+                f(s, "/time_s"),
+                -f(s, "/projectile/velocity_m_s/2"),
+                f(s, "/projectile/contact_force_n/2"),
+                f(e, "/kinetic_j"),
+                f(e, "/internal_j"),
+                balance,
+            ]
+        })
+        .collect()
 }
 
 /// The rows of every job of the plan that has a committed result, in plan order.
@@ -62,6 +91,7 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             reason: r["reason"].as_str().unwrap_or("").to_string(),
             wall_time_s: r["wall_time_s"].as_f64().unwrap_or(f64::NAN),
             metrics,
+            history: history_of(&r),
         });
     }
     out

@@ -172,7 +172,7 @@ fn a_diverging_job_fails_alone_with_its_reason() {
     let status = heterosph().arg("status").arg(&out).output().unwrap();
     assert!(String::from_utf8_lossy(&status.stdout).contains("done 1  failed 1  pending 0  total 2"));
     // The failed job keeps its row in the summary, with its status, reason and NaN metrics.
-    assert_eq!(heterosph().arg("export").arg(&out).status().unwrap().code(), Some(0));
+    assert_eq!(heterosph().args(["export", "--format", "csv"]).arg(&out).status().unwrap().code(), Some(0));
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     let failed_row = summary.lines().find(|l| l.contains(",failed,")).unwrap();
     assert!(failed_row.contains("diverged") && failed_row.ends_with("NaN"), "{failed_row}");
@@ -267,4 +267,40 @@ fn results_raw(dir: &Path) -> Vec<serde_json::Value> {
             serde_json::from_str(&std::fs::read_to_string(e.unwrap().path().join("result.json")).unwrap()).unwrap()
         })
         .collect()
+}
+
+/// The Parquet tables open in an independent reader (pyarrow) with the expected columns and rows.
+#[cfg(feature = "parquet")]
+#[test]
+fn parquet_tables_open_in_pyarrow() {
+    let have_pyarrow = Command::new("python3").args(["-c", "import pyarrow"]).status().is_ok_and(|s| s.success());
+    if !have_pyarrow {
+        // .ci/run installs pyarrow, and there it must be present; elsewhere say so and stop.
+        assert!(std::env::var("CI").is_err(), "pyarrow is missing in CI: .ci/run must install it");
+        eprintln!("pyarrow is not installed: the independent-reader check is skipped (pip install pyarrow)");
+        return;
+    }
+    let dir = temp_dir("parquet");
+    let path = quick_campaign(&dir, "parquet", "");
+    let out = dir.join("out");
+    assert_eq!(heterosph().args(["submit", "--out"]).arg(&out).arg(&path).status().unwrap().code(), Some(0));
+    assert_eq!(heterosph().arg("export").arg(&out).status().unwrap().code(), Some(0));
+    let script = format!(
+        "import pyarrow.parquet as pq\n\
+         s = pq.read_table({summary:?})\n\
+         assert s.num_rows == 6, s.num_rows\n\
+         for c in ['job_id', 'field', 'status', 'residual_velocity_m_s', 'asymmetry_index_1', 'damaged_fraction_1']:\n    assert c in s.column_names, c\n\
+         st = pq.read_table({stats:?})\n\
+         assert st.num_rows == 3 * 9, st.num_rows\n\
+         assert {{'mean', 'ci95_lo', 'ci95_hi', 'p05', 'p50', 'p95', 'mann_whitney_p', 'ks_p'}} <= set(st.column_names)\n\
+         h = pq.read_table({histories:?})\n\
+         assert h.num_rows > 6 * 10 and 't_s' in h.column_names\n\
+         print('pyarrow ok', s.num_rows, st.num_rows, h.num_rows)\n",
+        summary = out.join("summary.parquet").display().to_string(),
+        stats = out.join("stats.parquet").display().to_string(),
+        histories = out.join("histories.parquet").display().to_string(),
+    );
+    let check = Command::new("python3").args(["-c", &script]).output().unwrap();
+    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,0 +1,82 @@
+//! The campaign tables as Parquet (polars, zstd): summary.parquet (one row per job), stats.parquet
+//! (one row per group x metric) and histories.parquet (long format: one row per job and sample).
+//! The only place polars appears.
+
+use super::summary::{METRICS, Row};
+use crate::stats::MetricStats;
+use anyhow::{Context, Result};
+use polars::prelude::{Column, DataFrame, ParquetCompression, ParquetWriter};
+use std::path::Path;
+
+fn write(path: &Path, mut frame: DataFrame) -> Result<()> {
+    let tmp = path.with_extension("parquet.tmp");
+    let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    ParquetWriter::new(file)
+        .with_compression(ParquetCompression::Zstd(None))
+        .finish(&mut frame)
+        .with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}
+
+fn text(name: &str, values: impl Iterator<Item = String>) -> Column {
+    Column::new(name.into(), values.collect::<Vec<String>>())
+}
+
+fn numbers(name: &str, values: impl Iterator<Item = f64>) -> Column {
+    Column::new(name.into(), values.collect::<Vec<f64>>())
+}
+
+pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
+    let mut columns = vec![
+        Column::new("index".into(), rows.iter().map(|r| r.index as u64).collect::<Vec<u64>>()),
+        text("job_id", rows.iter().map(|r| r.id.clone())),
+        text("field", rows.iter().map(|r| r.field.clone())),
+        Column::new("replicate".into(), rows.iter().map(|r| r.replicate as u64).collect::<Vec<u64>>()),
+        text("seed_hex", rows.iter().map(|r| r.seed_hex.clone())),
+    ];
+    let keys: Vec<String> = rows.first().map(|r| r.cell.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
+    for (k, key) in keys.iter().enumerate() {
+        columns.push(text(key, rows.iter().map(|r| r.cell[k].1.clone())));
+    }
+    columns.push(text("status", rows.iter().map(|r| r.status.clone())));
+    columns.push(text("reason", rows.iter().map(|r| r.reason.clone())));
+    columns.push(numbers("wall_time_s", rows.iter().map(|r| r.wall_time_s)));
+    for (name, _) in METRICS {
+        columns.push(numbers(name, rows.iter().map(|r| if r.status == "ok" { r.metrics[name] } else { f64::NAN })));
+    }
+    write(path, DataFrame::new_infer_height(columns)?)
+}
+
+pub fn write_stats(path: &Path, stats: &[MetricStats]) -> Result<()> {
+    let columns = vec![
+        text("field", stats.iter().map(|s| s.field.clone())),
+        text("point", stats.iter().map(|s| s.point.clone())),
+        text("metric", stats.iter().map(|s| s.metric.clone())),
+        Column::new("n".into(), stats.iter().map(|s| s.n as u64).collect::<Vec<u64>>()),
+        numbers("mean", stats.iter().map(|s| s.mean)),
+        numbers("std", stats.iter().map(|s| s.std)),
+        numbers("ci95_lo", stats.iter().map(|s| s.ci95_lo)),
+        numbers("ci95_hi", stats.iter().map(|s| s.ci95_hi)),
+        numbers("p05", stats.iter().map(|s| s.p05)),
+        numbers("p50", stats.iter().map(|s| s.p50)),
+        numbers("p95", stats.iter().map(|s| s.p95)),
+        Column::new("mann_whitney_p".into(), stats.iter().map(|s| s.mann_whitney_p).collect::<Vec<Option<f64>>>()),
+        Column::new("ks_p".into(), stats.iter().map(|s| s.ks_p).collect::<Vec<Option<f64>>>()),
+    ];
+    write(path, DataFrame::new_infer_height(columns)?)
+}
+
+pub fn write_histories(path: &Path, rows: &[Row]) -> Result<()> {
+    let samples = || rows.iter().flat_map(|r| r.history.iter().map(move |h| (r, h)));
+    let columns = vec![
+        text("job_id", samples().map(|(r, _)| r.id.clone())),
+        text("field", samples().map(|(r, _)| r.field.clone())),
+        numbers("t_s", samples().map(|(_, h)| h[0])),
+        numbers("projectile_velocity_m_s", samples().map(|(_, h)| h[1])),
+        numbers("contact_force_n", samples().map(|(_, h)| h[2])),
+        numbers("kinetic_energy_j", samples().map(|(_, h)| h[3])),
+        numbers("internal_energy_j", samples().map(|(_, h)| h[4])),
+        numbers("energy_error_j", samples().map(|(_, h)| h[5])),
+    ];
+    write(path, DataFrame::new_infer_height(columns)?)
+}
