@@ -123,6 +123,13 @@ impl Store {
     }
 }
 
+/// The plan recorded in a results directory.
+pub fn read_plan(dir: &Path) -> Result<Plan> {
+    let path = dir.join("plan.json");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{} does not parse", path.display()))
+}
+
 /// Counts done, failed and pending jobs of `plan` from the files under `dir` (no lock needed).
 pub fn status_of(dir: &Path, plan: &Plan) -> Status {
     let mut s = Status { total: plan.jobs.len(), ..Status::default() };

@@ -2,10 +2,9 @@
 //! committed result files (of every shard).
 
 use super::Outcome;
-use crate::campaign::Plan;
 use crate::campaign::store::write_atomically;
 use crate::export::summary;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -24,9 +23,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let plan_path = args.dir.join("plan.json");
-    let text = std::fs::read_to_string(&plan_path).with_context(|| format!("cannot read {}", plan_path.display()))?;
-    let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{} does not parse", plan_path.display()))?;
+    let plan = crate::campaign::store::read_plan(&args.dir)?;
     let rows = summary::rows(&args.dir, &plan);
     let stats = summary::statistics(&rows);
     let written = match args.format {

@@ -3,8 +3,8 @@
 
 use super::Outcome;
 use crate::campaign::store::Store;
-use crate::campaign::{Campaign, Plan, plan};
-use anyhow::{Context, Result, bail};
+use crate::campaign::{Campaign, plan};
+use anyhow::{Result, bail};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -23,9 +23,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<Outcome> {
     let store = Store::open(&args.dir)?;
-    let plan_path = args.dir.join("plan.json");
-    let text = std::fs::read_to_string(&plan_path).with_context(|| format!("cannot read {}", plan_path.display()))?;
-    let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{} does not parse", plan_path.display()))?;
+    let plan = crate::campaign::store::read_plan(&args.dir)?;
     // The campaign file the plan came from: if it is still there and now expands differently, refuse.
     let manifest: Option<serde_json::Value> =
         std::fs::read_to_string(args.dir.join("manifest.json")).ok().and_then(|t| serde_json::from_str(&t).ok());

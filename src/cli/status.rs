@@ -1,9 +1,8 @@
 //! `heterosph status DIR`: done / failed / pending counts, from the result files alone.
 
 use super::Outcome;
-use crate::campaign::Plan;
 use crate::campaign::store::status_of;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -13,9 +12,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let plan_path = args.dir.join("plan.json");
-    let text = std::fs::read_to_string(&plan_path).with_context(|| format!("cannot read {}", plan_path.display()))?;
-    let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{} does not parse", plan_path.display()))?;
+    let plan = crate::campaign::store::read_plan(&args.dir)?;
     let s = status_of(&args.dir, &plan);
     println!("{}: {}", plan.campaign, plan.description);
     println!("done {}  failed {}  pending {}  total {}", s.done, s.failed, s.pending, s.total);
