@@ -84,6 +84,12 @@ fn bad_campaign_files_give_their_expected_message() {
     assert!(checked >= 6);
 }
 
+/// How many jobs have a committed result.json.
+fn committed_jobs(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("jobs"))
+        .map_or(0, |it| it.filter(|e| e.as_ref().is_ok_and(|e| e.path().join("result.json").exists())).count())
+}
+
 /// Every job's result.json, keyed by job id, without the wall-clock fields.
 fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> {
     let mut out = std::collections::BTreeMap::new();
@@ -107,12 +113,8 @@ fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on
     let (killed, whole) = (dir.join("killed"), dir.join("whole"));
     let mut child = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&killed).arg(&path).spawn().unwrap();
     // Wait for two committed jobs, then SIGKILL mid-campaign.
-    let committed = |d: &Path| {
-        std::fs::read_dir(d.join("jobs"))
-            .map_or(0, |it| it.filter(|e| e.as_ref().unwrap().path().join("result.json").exists()).count())
-    };
     let started = std::time::Instant::now();
-    while committed(&killed) < 2 {
+    while committed_jobs(&killed) < 2 {
         assert!(started.elapsed().as_secs() < 120, "no job finished in 2 minutes");
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
@@ -217,12 +219,8 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     let path = quick_campaign(&dir, "sigterm", "");
     let out = dir.join("out");
     let child = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&out).arg(&path).spawn().unwrap();
-    let committed = |d: &Path| {
-        std::fs::read_dir(d.join("jobs"))
-            .map_or(0, |it| it.filter(|e| e.as_ref().unwrap().path().join("result.json").exists()).count())
-    };
     let started = std::time::Instant::now();
-    while committed(&out) < 1 {
+    while committed_jobs(&out) < 1 {
         assert!(started.elapsed().as_secs() < 120);
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
@@ -231,7 +229,7 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     let output = child.wait_with_output().unwrap();
     // It exits by itself, non-zero, saying what is left.
     assert_eq!(output.status.code(), Some(1));
-    let done = committed(&out);
+    let done = committed_jobs(&out);
     assert!(done < 6, "all jobs ran despite SIGTERM");
     // Nothing half-written: no temporary files, and every job directory that exists is committed.
     for entry in std::fs::read_dir(out.join("jobs")).unwrap() {
@@ -243,7 +241,7 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     }
     let resume = heterosph().arg("resume").arg(&out).output().unwrap();
     assert_eq!(resume.status.code(), Some(0), "{}", String::from_utf8_lossy(&resume.stderr));
-    assert_eq!(committed(&out), 6);
+    assert_eq!(committed_jobs(&out), 6);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
