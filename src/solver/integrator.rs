@@ -152,6 +152,8 @@ pub struct Simulation {
     weak_bonds: Vec<bool>,
     /// Scratch per particle: its damage or activity changed since the last bond update.
     changed: Vec<bool>,
+    /// Scratch per particle: its bond row changed (then: its rebuilt shape matrix is singular).
+    row_changed: Vec<bool>,
     /// Speed above which the run is declared diverged (m/s).
     speed_bound: f64,
     position: Vec<Vec3>,
@@ -258,6 +260,7 @@ impl Simulation {
             bonded_damage: vec![0.0; n],
             weak_bonds: vec![false; n],
             changed: vec![false; n],
+            row_changed: vec![false; n],
             speed_bound,
             force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
@@ -535,15 +538,13 @@ impl Simulation {
             return;
         }
         let (pairs, x, changed) = (&self.pairs, &self.position, &self.changed);
-        let row_changed: Vec<bool> = (&mut self.bonds, &mut self.weak_bonds)
-            .into_par_iter()
-            .enumerate()
-            .map(|(i, (row, weak))| {
+        (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed).into_par_iter().enumerate().for_each(
+            |(i, (row, weak, row_changed))| {
                 let row_pairs = pairs.of(i);
+                *row_changed = false;
                 if !(changed[i] || *weak || row_pairs.iter().any(|p| changed[p.j as usize])) {
-                    return false;
+                    return;
                 }
-                let mut any_change = false;
                 *weak = false;
                 for (bond, p) in row.iter_mut().zip(row_pairs) {
                     let j = p.j as usize;
@@ -558,28 +559,33 @@ impl Simulation {
                         1.0 - degradation
                     };
                     *weak |= new > 0.0 && degradation >= BOND_DELETION_DAMAGE;
-                    any_change |= new != *bond;
+                    *row_changed |= new != *bond;
                     *bond = new;
                 }
-                any_change
-            })
-            .collect();
+            },
+        );
         if !self.numerics.gradient_correction {
             return;
         }
-        let (bonds, volume) = (&self.bonds, &self.volume);
-        let rebuilt: Vec<Option<Option<Mat3>>> = (0..self.active.len())
-            .into_par_iter()
-            .map(|i| (row_changed[i] && self.active[i]).then(|| shape_matrix(pairs.of(i), &bonds[i], volume).inverse()))
-            .collect();
-        for (i, b) in rebuilt.into_iter().enumerate() {
-            match b {
-                Some(Some(inverse)) => self.shape_inverse[i] = inverse,
-                Some(None) => {
-                    self.active[i] = false;
-                    self.pk1_corrected[i] = Mat3::ZERO;
+        // Rebuild in place; the flag is reused to mark the rows left singular.
+        let (bonds, volume, active) = (&self.bonds, &self.volume, &self.active);
+        (&mut self.shape_inverse, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (b, flag))| {
+            if !(*flag && active[i]) {
+                *flag = false;
+                return;
+            }
+            match shape_matrix(pairs.of(i), &bonds[i], volume).inverse() {
+                Some(inverse) => {
+                    *b = inverse;
+                    *flag = false;
                 }
-                None => {}
+                None => *flag = true,
+            }
+        });
+        for i in 0..self.active.len() {
+            if self.row_changed[i] {
+                self.active[i] = false;
+                self.pk1_corrected[i] = Mat3::ZERO;
             }
         }
     }

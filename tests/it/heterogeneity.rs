@@ -113,10 +113,10 @@ fn projections_are_constant_where_they_must_be() {
     // The selected fraction is exact: 30 % of the 8100 columns, 3 of the 10 layers.
     assert_eq!(depth.selected.iter().filter(|&&s| s).count(), 2430 * 10);
     assert_eq!(laminar.selected.iter().filter(|&&s| s).count(), 3 * 8100);
-    // And the depth projection varies over the face, the laminar one over the depth.
-    assert!(
-        depth.factor[l.index([0, 0, 0])] != depth.factor[l.index([45, 45, 0])] || depth.draws_moments.std_dev > 0.0
-    );
+    // And the depth projection varies over the face: its 2430 selected columns have their own draws.
+    let columns: std::collections::BTreeSet<u64> =
+        (0..90 * 90).map(|c| depth.factor[l.index([c % 90, c / 90, 0])].to_bits()).collect();
+    assert_eq!(columns.len(), 2430 + 1, "one factor per selected column, plus the unselected one");
     let layers: std::collections::BTreeSet<u64> =
         (0..10).map(|z| laminar.factor[l.index([0, 0, z])].to_bits()).collect();
     assert!(layers.len() >= 4, "three selected layers with their own factors, plus the rest");
