@@ -1,9 +1,12 @@
-//! Campaigns: the campaign file (`spec`), its expansion into jobs with stable ids (`plan`), and the
-//! results directory that makes finished jobs durable and resumable (`store`). Does not run physics.
+//! Campaigns: the campaign file (`spec`), its expansion into jobs with stable ids (`plan`), the slices
+//! of a plan that shards run (`shard`), and the results directory that makes finished jobs durable and
+//! resumable (`store`). Does not run physics.
 
 pub mod plan;
+pub mod shard;
 pub mod spec;
 pub mod store;
 
 pub use plan::{Job, Plan};
+pub use shard::Shard;
 pub use spec::{Campaign, CampaignError};

@@ -4,19 +4,44 @@
 //! atomic (temporary file in the same directory, fsync, rename).
 
 use super::plan::{Job, Plan};
+use super::shard::Shard;
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Writes a temporary file beside `path`, syncs it and renames it over `path`, so that a reader
-/// sees the old file or the whole new one, never a part.
+/// sees the old file or the whole new one, never a part. The temporary name is unique to the process
+/// and the call, so concurrent writers (shards on a shared filesystem) never share one.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
+    let tmp = write_temporary(path, bytes)?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}
+
+/// Writes `path` only if it does not exist yet, atomically and race-free: the whole file is written
+/// under a temporary name and hard-linked into place, which fails if another writer got there first.
+/// Returns whether this call created it.
+pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
+    let tmp = write_temporary(path, bytes)?;
+    let linked = std::fs::hard_link(&tmp, path);
+    let _ = std::fs::remove_file(&tmp);
+    match linked {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(e).with_context(|| format!("cannot link {} to {}", tmp.display(), path.display())),
+    }
+}
+
+fn write_temporary(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
+    let unique = format!(".{name}.{}-{}.tmp", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed));
+    let tmp = path.with_file_name(unique);
     let mut file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     file.write_all(bytes).and_then(|_| file.sync_all()).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    Ok(tmp)
 }
 
 /// How a job ended.
@@ -37,9 +62,12 @@ pub struct CommitHeader {
     pub reason: Option<String>,
 }
 
-/// A campaign's results directory, with the lock that keeps a second `submit` or `resume` out.
+/// A campaign's results directory, with the lock that keeps a second `submit` or `resume` of the same
+/// jobs out: `campaign.lock` for the whole plan, `shard-I-of-N.lock` for one shard, so that shards
+/// never wait on each other (they write disjoint job directories).
 pub struct Store {
     pub dir: PathBuf,
+    pub shard: Option<Shard>,
     _lock: File,
 }
 
@@ -53,10 +81,11 @@ pub struct Status {
 }
 
 impl Store {
-    /// Opens (creating) the directory and takes its lock; refuses if another process holds it.
-    pub fn open(dir: &Path) -> Result<Store> {
+    /// Opens (creating) the directory and takes the lock of the whole plan, or of `shard`; refuses if
+    /// another process holds it.
+    pub fn open(dir: &Path, shard: Option<Shard>) -> Result<Store> {
         std::fs::create_dir_all(dir.join("jobs")).with_context(|| format!("cannot create {}", dir.display()))?;
-        let lock_path = dir.join("campaign.lock");
+        let lock_path = dir.join(shard.map_or("campaign".into(), |s| s.file_stem()) + ".lock");
         let lock = File::options()
             .create(true)
             .truncate(false)
@@ -64,9 +93,10 @@ impl Store {
             .open(&lock_path)
             .with_context(|| format!("cannot open {}", lock_path.display()))?;
         if lock.try_lock().is_err() {
-            bail!("{}: another submit or resume holds this campaign's lock ({})", dir.display(), lock_path.display());
+            let whose = shard.map_or("this campaign's lock".into(), |s| format!("the lock of shard {s}"));
+            bail!("{}: another submit or resume holds {whose} ({})", dir.display(), lock_path.display());
         }
-        Ok(Store { dir: dir.into(), _lock: lock })
+        Ok(Store { dir: dir.into(), shard, _lock: lock })
     }
 
     pub fn job_dir(&self, job: &Job) -> PathBuf {
@@ -74,38 +104,25 @@ impl Store {
     }
 
     /// Records the campaign and its plan. If the directory already has a plan, it must be the same
-    /// plan; otherwise the campaign file changed and the error says how.
+    /// plan; otherwise the campaign file changed and the error says how. Race-free: of several shards
+    /// starting at once, one creates plan.json and the others compare against it.
     pub fn record_plan(&self, campaign_text: &str, plan: &Plan) -> Result<()> {
-        let plan_path = self.dir.join("plan.json");
-        if let Ok(existing) = std::fs::read_to_string(&plan_path) {
-            let old: serde_json::Value =
-                serde_json::from_str(&existing).with_context(|| format!("{} does not parse", plan_path.display()))?;
-            let old_hash = old["hash"].as_str().unwrap_or("");
-            if old_hash != plan.hash {
-                let old_ids: std::collections::BTreeSet<&str> =
-                    old["jobs"].as_array().into_iter().flatten().filter_map(|j| j["id"].as_str()).collect();
-                let new_ids: std::collections::BTreeSet<&str> = plan.jobs.iter().map(|j| j.id.as_str()).collect();
-                bail!(
-                    "{}: the campaign changed since its plan was written ({}; now {}): {} jobs dropped, {} added. \
-                     Use a new output directory, or restore the campaign file",
-                    self.dir.display(),
-                    old["description"].as_str().unwrap_or("?"),
-                    plan.description,
-                    old_ids.difference(&new_ids).count(),
-                    new_ids.difference(&old_ids).count()
-                );
-            }
-            return Ok(());
-        }
-        write_atomically(&self.dir.join("campaign.toml"), campaign_text.as_bytes())?;
-        write_atomically(&plan_path, serde_json::to_string_pretty(plan)?.as_bytes())
+        record_plan(&self.dir, campaign_text, plan)
     }
 
     /// The committed header of a job, if its result.json is there, parses and belongs to this plan.
     pub fn committed(&self, job: &Job, plan_hash: &str) -> Option<CommitHeader> {
-        let text = std::fs::read_to_string(self.job_dir(job).join("result.json")).ok()?;
-        let header: CommitHeader = serde_json::from_str(&text).ok()?;
-        (header.plan_hash == plan_hash && header.job_id == job.id).then_some(header)
+        committed(&self.dir, job, plan_hash)
+    }
+
+    /// The jobs this store runs: the whole plan, or the store's shard of it.
+    pub fn jobs<'a>(&self, plan: &'a Plan) -> Vec<&'a Job> {
+        self.shard.map_or_else(|| plan.jobs.iter().collect(), |s| s.jobs(plan))
+    }
+
+    /// The provenance file of this store's runs: manifest.json, or manifest-shard-I-of-N.json.
+    pub fn manifest_path(&self) -> PathBuf {
+        self.dir.join(self.shard.map_or("manifest.json".into(), |s| format!("manifest-{}.json", s.file_stem())))
     }
 
     /// Commits a job: its other files first, result.json last (the commit point).
@@ -118,8 +135,9 @@ impl Store {
         write_atomically(&dir.join("result.json"), result)
     }
 
+    /// Counts over this store's jobs (its shard's, when it has one).
     pub fn status(&self, plan: &Plan) -> Status {
-        status_of(&self.dir, plan)
+        status_of_jobs(&self.dir, &plan.hash, self.jobs(plan))
     }
 }
 
@@ -130,15 +148,53 @@ pub fn read_plan(dir: &Path) -> Result<Plan> {
     serde_json::from_str(&text).with_context(|| format!("{} does not parse", path.display()))
 }
 
-/// Counts done, failed and pending jobs of `plan` from the files under `dir` (no lock needed).
+/// See [`Store::record_plan`]; needs no lock, so `slurm` records the plan before any shard runs.
+pub fn record_plan(dir: &Path, campaign_text: &str, plan: &Plan) -> Result<()> {
+    let plan_path = dir.join("plan.json");
+    if create_atomically(&plan_path, serde_json::to_string_pretty(plan)?.as_bytes())? {
+        return write_atomically(&dir.join("campaign.toml"), campaign_text.as_bytes());
+    }
+    let existing =
+        std::fs::read_to_string(&plan_path).with_context(|| format!("cannot read {}", plan_path.display()))?;
+    let old: serde_json::Value =
+        serde_json::from_str(&existing).with_context(|| format!("{} does not parse", plan_path.display()))?;
+    let old_hash = old["hash"].as_str().unwrap_or("");
+    if old_hash != plan.hash {
+        let old_ids: std::collections::BTreeSet<&str> =
+            old["jobs"].as_array().into_iter().flatten().filter_map(|j| j["id"].as_str()).collect();
+        let new_ids: std::collections::BTreeSet<&str> = plan.jobs.iter().map(|j| j.id.as_str()).collect();
+        bail!(
+            "{}: the campaign changed since its plan was written ({}; now {}): {} jobs dropped, {} added. \
+             Use a new output directory, or restore the campaign file",
+            dir.display(),
+            old["description"].as_str().unwrap_or("?"),
+            plan.description,
+            old_ids.difference(&new_ids).count(),
+            new_ids.difference(&old_ids).count()
+        );
+    }
+    Ok(())
+}
+
+/// A job's committed header under `dir`, if its result.json is there, parses and belongs to the plan.
+pub fn committed(dir: &Path, job: &Job, plan_hash: &str) -> Option<CommitHeader> {
+    let text = std::fs::read_to_string(dir.join("jobs").join(&job.id).join("result.json")).ok()?;
+    let header: CommitHeader = serde_json::from_str(&text).ok()?;
+    (header.plan_hash == plan_hash && header.job_id == job.id).then_some(header)
+}
+
+/// Counts done, failed and pending jobs of `plan` from the files under `dir` (no lock needed): every
+/// shard's results, since they all live in the same job directories.
 pub fn status_of(dir: &Path, plan: &Plan) -> Status {
-    let mut s = Status { total: plan.jobs.len(), ..Status::default() };
-    for job in &plan.jobs {
-        let header = std::fs::read_to_string(dir.join("jobs").join(&job.id).join("result.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<CommitHeader>(&t).ok())
-            .filter(|h| h.plan_hash == plan.hash && h.job_id == job.id);
-        match header.map(|h| h.status) {
+    status_of_jobs(dir, &plan.hash, plan.jobs.iter())
+}
+
+/// Counts over some of a plan's jobs (one shard's).
+pub fn status_of_jobs<'a>(dir: &Path, plan_hash: &str, jobs: impl IntoIterator<Item = &'a Job>) -> Status {
+    let mut s = Status::default();
+    for job in jobs {
+        s.total += 1;
+        match committed(dir, job, plan_hash).map(|h| h.status) {
             Some(JobStatus::Ok) => s.done += 1,
             Some(JobStatus::Failed) => s.failed += 1,
             None => s.pending += 1,

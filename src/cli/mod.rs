@@ -6,6 +6,7 @@ mod fields;
 mod plan;
 mod resume;
 mod simulate;
+mod slurm;
 mod status;
 mod submit;
 
@@ -35,6 +36,8 @@ enum Command {
     Status(status::Args),
     /// Write summary.csv and stats.csv of a results directory.
     Export(export::Args),
+    /// Write (and with --submit, submit) Slurm batch scripts that run a campaign as a job array.
+    Slurm(slurm::Args),
 }
 
 /// What a command ended with.
@@ -53,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Resume(args) => resume::run(args),
         Command::Status(args) => status::run(args),
         Command::Export(args) => export::run(args),
+        Command::Slurm(args) => slurm::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

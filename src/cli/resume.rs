@@ -5,7 +5,7 @@ use super::Outcome;
 use crate::campaign::store::Store;
 use crate::campaign::{Campaign, plan};
 use anyhow::{Result, bail};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -22,12 +22,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let store = Store::open(&args.dir)?;
+    let store = Store::open(&args.dir, None)?;
     let plan = crate::campaign::store::read_plan(&args.dir)?;
     // The campaign file the plan came from: if it is still there and now expands differently, refuse.
-    let manifest: Option<serde_json::Value> =
-        std::fs::read_to_string(args.dir.join("manifest.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
-    let source = manifest.as_ref().and_then(|m| m["campaign_path"].as_str()).map(PathBuf::from);
+    let source = recorded_campaign_path(&args.dir);
     let campaign_path = source.clone().unwrap_or_else(|| args.dir.join("campaign.toml"));
     if let Some(path) = source.filter(|p| p.exists()) {
         let campaign = Campaign::load(&path)?;
@@ -43,4 +41,23 @@ pub fn run(args: Args) -> Result<Outcome> {
         }
     }
     super::submit::run_pending(&store, &plan, &campaign_path, args.threads, args.job_deadline_s, args.retry_failed)
+}
+
+/// The campaign file named by the directory's manifest.json, or by a shard's manifest when only shards
+/// ran there (all shards name the same file: they share the plan).
+fn recorded_campaign_path(dir: &Path) -> Option<PathBuf> {
+    let mut manifests = vec![dir.join("manifest.json")];
+    let mut shards: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("manifest-shard-")))
+        .collect();
+    shards.sort();
+    manifests.extend(shards);
+    manifests.iter().find_map(|path| {
+        let text = std::fs::read_to_string(path).ok()?;
+        let manifest: serde_json::Value = serde_json::from_str(&text).ok()?;
+        manifest["campaign_path"].as_str().map(PathBuf::from)
+    })
 }

@@ -1,9 +1,9 @@
-//! `heterosph submit CAMPAIGN.toml [--out DIR] [--threads N]`: plans, records the plan, and runs every
-//! job that has no committed result. Also the engine of `resume`.
+//! `heterosph submit CAMPAIGN.toml [--out DIR] [--threads N] [--shard I/N]`: plans, records the plan,
+//! and runs every job (of the shard) that has no committed result. Also the engine of `resume`.
 
 use super::Outcome;
 use crate::campaign::store::{JobStatus, Store, write_atomically};
-use crate::campaign::{Campaign, Plan, plan};
+use crate::campaign::{Campaign, Plan, Shard, plan};
 use anyhow::{Result, anyhow};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -21,6 +21,10 @@ pub struct Args {
     /// Wall-clock limit per job (s): a job past it fails with that reason.
     #[arg(long)]
     job_deadline_s: Option<f64>,
+    /// Run only the jobs whose plan index is I mod N (0 <= I < N). Shards share the results directory
+    /// but no lock, so any number of them can run at once (e.g. as a Slurm job array).
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
 }
 
 /// Provenance of a submit or resume (DESIGN.md "Results layout").
@@ -32,6 +36,8 @@ struct Manifest {
     command_line: Vec<String>,
     campaign_path: String,
     plan_hash: String,
+    /// `I/N` when the run was one shard of the plan.
+    shard: Option<String>,
     host: Option<String>,
     threads: usize,
     started_unix_s: u64,
@@ -54,7 +60,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let campaign = Campaign::load(&args.campaign)?;
     let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     let dir = args.out.unwrap_or_else(|| Path::new("results").join(&campaign.name));
-    let store = Store::open(&dir)?;
+    let store = Store::open(&dir, args.shard)?;
     store.record_plan(&campaign.text, &plan)?;
     run_pending(&store, &plan, &args.campaign, args.threads, args.job_deadline_s, false)
 }
@@ -73,15 +79,22 @@ pub fn run_pending(
     }
     crate::run::interrupt::install().map_err(|e| anyhow!("cannot install the signal handlers: {e}"))?;
     let started = unix_now();
-    let pending: Vec<_> = plan
-        .jobs
+    let jobs = store.jobs(plan);
+    let pending: Vec<_> = jobs
         .iter()
+        .copied()
         .filter(|job| match store.committed(job, &plan.hash) {
             None => true,
             Some(h) => retry_failed && h.status == JobStatus::Failed,
         })
         .collect();
-    eprintln!("{}: {}; {} to run in {}", plan.campaign, plan.description, pending.len(), store.dir.display());
+    let scope = store.shard.map_or(String::new(), |s| format!(" (shard {s}: {} of them)", jobs.len()));
+    eprintln!("{}: {}{scope}; {} to run in {}", plan.campaign, plan.description, pending.len(), store.dir.display());
+    if pending.is_empty() {
+        // Nothing to do (a shard that already finished, re-run after another task failed): no files
+        // are touched, not even the manifest.
+        return Ok(outcome(&store.status(plan)));
+    }
     let threads_used = crate::run::with_threads(threads, rayon::current_num_threads)?;
     // Written before the jobs run (so that a killed campaign still records where it came from, which
     // resume needs to detect a changed campaign file) and again when they are done.
@@ -92,12 +105,13 @@ pub fn run_pending(
         command_line: std::env::args().collect(),
         campaign_path: std::fs::canonicalize(campaign_path).unwrap_or(campaign_path.into()).display().to_string(),
         plan_hash: plan.hash.clone(),
+        shard: store.shard.map(|s| s.to_string()),
         host: std::fs::read_to_string("/etc/hostname").ok().map(|h| h.trim().to_string()),
         threads: threads_used,
         started_unix_s: started,
         finished_unix_s: None,
     };
-    let manifest_path = store.dir.join("manifest.json");
+    let manifest_path = store.manifest_path();
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     let reports = crate::run::with_threads(threads, || {
         crate::run::pool::run_jobs(store, plan, &pending, campaign_path, deadline_s)
@@ -107,16 +121,26 @@ pub fn run_pending(
     let status = store.status(plan);
     let failed_now = reports.iter().filter(|r| r.status == JobStatus::Failed).count();
     eprintln!(
-        "{}: {} done, {} failed, {} pending of {} ({} failed in this run)",
-        plan.campaign, status.done, status.failed, status.pending, status.total, failed_now
+        "{}{}: {} done, {} failed, {} pending of {} ({} ran, {} failed in this run)",
+        plan.campaign,
+        store.shard.map_or(String::new(), |s| format!(" shard {s}")),
+        status.done,
+        status.failed,
+        status.pending,
+        status.total,
+        reports.len(),
+        failed_now
     );
     if crate::run::interrupt::requested() {
-        eprintln!(
-            "{}: interrupted; {} jobs left uncommitted: `heterosph resume {}` finishes them",
-            plan.campaign,
-            status.pending,
-            store.dir.display()
-        );
+        let again = match store.shard {
+            Some(s) => format!("the same `submit --shard {s}`"),
+            None => format!("`heterosph resume {}`", store.dir.display()),
+        };
+        eprintln!("{}: interrupted; {} jobs left uncommitted: {again} finishes them", plan.campaign, status.pending);
     }
-    Ok(if status.failed > 0 || status.pending > 0 { Outcome::Failed } else { Outcome::Ok })
+    Ok(outcome(&status))
+}
+
+fn outcome(status: &crate::campaign::store::Status) -> Outcome {
+    if status.failed > 0 || status.pending > 0 { Outcome::Failed } else { Outcome::Ok }
 }
