@@ -12,5 +12,7 @@ mod metrics;
 mod neighbours;
 mod patch;
 mod scene_files;
+mod shard;
+mod slurm;
 mod stats;
 mod support;

@@ -38,3 +38,56 @@ pub fn random_velocities(setup: &mut Setup, scale: f64, seed: u64) {
         *v = [0, 1, 2].map(|_| scale * (2.0 * rng.random::<f64>() - 1.0));
     }
 }
+
+/// The heterosph binary this test build made.
+pub fn heterosph() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_heterosph"))
+}
+
+/// A fresh, empty directory under the system's temp dir, unique to this test process.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("heterosph-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The job ids a submit reported as finished, from its progress lines (`[k/n] job ID #INDEX ...`),
+/// with their plan indices.
+pub fn jobs_reported(stderr: &str) -> Vec<(String, usize)> {
+    stderr
+        .lines()
+        .filter_map(|line| {
+            let rest = line.split_once("] job ")?.1;
+            let mut words = rest.split_whitespace();
+            let id = words.next()?.to_string();
+            let index = words.next()?.strip_prefix('#')?.parse().ok()?;
+            Some((id, index))
+        })
+        .collect()
+}
+
+/// The plan indices of the jobs with a committed result.json under `dir`, read from those files.
+pub fn committed_indices(dir: &Path) -> std::collections::BTreeSet<usize> {
+    let Ok(entries) = std::fs::read_dir(dir.join("jobs")) else { return Default::default() };
+    entries
+        .filter_map(|e| std::fs::read_to_string(e.ok()?.path().join("result.json")).ok())
+        .map(|text| serde_json::from_str::<serde_json::Value>(&text).unwrap()["index"].as_u64().unwrap() as usize)
+        .collect()
+}
+
+/// summary.csv without its timing column, one string per row (header included).
+pub fn summary_rows_without_timing(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let timing = header.iter().position(|c| *c == "wall_time_s").expect("summary.csv has wall_time_s");
+    // No quoted commas before the timing column in these campaigns (no cell values with commas).
+    std::iter::once(header.join(","))
+        .chain(lines.map(|l| {
+            let mut cells: Vec<&str> = l.split(',').collect();
+            cells.remove(timing);
+            cells.join(",")
+        }))
+        .collect()
+}
