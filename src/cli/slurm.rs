@@ -246,12 +246,16 @@ pub fn run(args: Args) -> Result<Outcome> {
         if indices.is_empty() { String::new() } else { format!(": {}", index_list(&indices)) }
     );
     if !args.submit {
-        println!(
-            "submit with: cd {dir_s} && A=$(sbatch --parsable --array={}{} run.sbatch) && \
-             sbatch --dependency=afterany:$A gather.sbatch",
-            if indices.is_empty() { "0".into() } else { index_list(&indices) },
-            args.max_running.map_or(String::new(), |k| format!("%{k}"))
-        );
+        let throttle = args.max_running.map_or(String::new(), |k| format!("%{k}"));
+        if indices.is_empty() {
+            println!("nothing to run; export with: cd {dir_s} && sbatch gather.sbatch");
+        } else {
+            println!(
+                "submit with: cd {dir_s} && A=$(sbatch --parsable --array={}{throttle} run.sbatch) && \
+                 sbatch --dependency=afterany:$A gather.sbatch",
+                index_list(&indices)
+            );
+        }
         return Ok(Outcome::Ok);
     }
     let mut gather_args = Vec::new();
