@@ -64,7 +64,9 @@ pub struct CommitHeader {
 
 /// A campaign's results directory, with the lock that keeps a second `submit` or `resume` of the same
 /// jobs out: `campaign.lock` for the whole plan, `shard-I-of-N.lock` for one shard, so that shards
-/// never wait on each other (they write disjoint job directories).
+/// never wait on each other (they write disjoint job directories). A whole-plan run beside shards, or
+/// shards of different N, are not kept apart: they may run a job twice, which costs time but is safe,
+/// since a job's result depends only on its key and every commit is atomic.
 pub struct Store {
     pub dir: PathBuf,
     pub shard: Option<Shard>,
