@@ -1,10 +1,17 @@
-//! Pass 2 of a step, per particle: the pair forces on particle i from the stress (first
-//! Piola-Kirchhoff), the artificial viscosity and the hourglass control. Gathers from neighbours and
-//! writes only particle i; every pair force is exactly antisymmetric, so momentum is conserved to
-//! round-off. Does not integrate.
+//! Pass 2 of a step: the pair forces from the stress (first Piola-Kirchhoff), the artificial
+//! viscosity and the hourglass control. Every pair force is exactly antisymmetric (PHYSICS.md §1.5),
+//! so each pair is evaluated once, on the upper half of the rows (j > i), and added to i and
+//! subtracted from j: half the work of a gather over full rows, and momentum conserved to the last
+//! bit. Does not integrate.
+//!
+//! The scatter stays deterministic under any thread count: particles are cut into fixed blocks at
+//! least as long as the widest index span of a pair, so a block's pairs write only into itself and
+//! the next block. Blocks b = c (mod 3) run in parallel in phase c, which leaves every particle's
+//! sum in one fixed order.
 
-use super::reference::ReferencePair;
-use super::tensor::{Mat3, Vec3, add_assign, dot, norm, scale, sub};
+use super::reference::ReferencePairs;
+use super::tensor::{Mat3, Vec3};
+use rayon::prelude::*;
 
 /// Per-run constants of the pair forces.
 #[derive(Clone, Copy, Debug)]
@@ -46,56 +53,150 @@ pub struct ParticleForce {
     pub contact: Vec3,
 }
 
-/// The pair forces on particle i; each pair is weighted by its bond weight s_ij (a broken bond has 0).
-pub fn particle_force(i: usize, pairs: &[ReferencePair], bonds: &[f64], input: &ForceInputs) -> ParticleForce {
-    let c = input.constants;
-    let h = c.support;
-    let (xi, vi) = (input.position[i], input.velocity[i]);
-    let (mi, voli) = (input.mass[i], input.volume[i]);
-    let (fi, pki) = (input.deformation_gradient[i], input.pk1_corrected[i]);
-    let viscosity = c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0;
-    let hourglass = c.hourglass_alpha > 0.0;
-    let mut out = ParticleForce::default();
-    for (p, &bond) in pairs.iter().zip(bonds) {
-        if bond == 0.0 {
-            continue;
+impl ParticleForce {
+    #[inline(always)]
+    fn add(&mut self, sign: f64, f: &PairForce) {
+        for a in 0..3 {
+            self.total[a] += sign * f.total[a];
+            self.viscous[a] += sign * f.viscous[a];
+            self.hourglass[a] += sign * f.hourglass[a];
         }
-        let j = p.j as usize;
-        let dx = sub(input.position[j], xi);
-        let r = norm(dx);
-        // The regularised inverse distances of the LAMMPS SMD pair forms (two divisions per pair).
-        let inv_soft = 1.0 / (r + 0.1 * h);
-        let inv_direction = 1.0 / (r + 0.01 * h);
-        let vol_ij = voli * input.volume[j] * bond;
-
-        // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (PHYSICS.md §1.5).
-        let mut pair = scale(-vol_ij, (pki + input.pk1_corrected[j]).mul_vec(p.gradient()));
-
-        // Artificial viscosity in the LAMMPS SMD pair form, with the quadratic term made odd in the
-        // approach rate so that it damps separating pairs instead of pushing them apart, and without
-        // LAMMPS's clamp of the approach rate to 1 % of c0.
-        if viscosity {
-            let dv = sub(input.velocity[j], vi);
-            let mu = h * dot(dx, dv) * inv_soft * inv_soft;
-            let pi = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
-            let visc = scale(bond * mi * input.mass[j] * pi * p.dw_over_r * p.r0 * inv_direction, dx);
-            add_assign(&mut out.viscous, visc);
-            add_assign(&mut pair, visc);
-        }
-
-        // Hourglass control, elastic branch (Ganzenmüller, CMAME 286 (2015) 87): the error of the
-        // separation predicted by the mean F, projected on the pair, pushed back by a spring of
-        // stiffness alpha E. The projected error is capped at 10 % of the pair distance.
-        if hourglass {
-            let predicted = ((fi + input.deformation_gradient[j]) * 0.5).mul_vec(p.dx0);
-            let gamma = sub(predicted, dx);
-            let projected = (dot(gamma, dx) * inv_soft).clamp(-0.1 * r, 0.1 * r);
-            let magnitude = -c.hourglass_alpha * c.youngs_modulus * vol_ij * p.hourglass_weight * 0.5 * projected;
-            let hg = scale(magnitude * inv_direction, dx);
-            add_assign(&mut out.hourglass, hg);
-            add_assign(&mut pair, hg);
-        }
-        add_assign(&mut out.total, pair);
     }
-    out
+}
+
+/// The force of one pair on its first particle i; j feels the opposite.
+struct PairForce {
+    total: Vec3,
+    viscous: Vec3,
+    hourglass: Vec3,
+}
+
+/// Overwrites `out` with the pair forces on every particle (contact left zero); each pair is weighted
+/// by its bond weight s_ij (a broken bond has 0).
+pub fn pair_forces(pairs: &ReferencePairs, bonds: &[Vec<f64>], input: &ForceInputs, out: &mut [ParticleForce]) {
+    let c = input.constants;
+    match (c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0, c.hourglass_alpha > 0.0) {
+        (true, true) => scatter::<true, true>(pairs, bonds, input, out),
+        (true, false) => scatter::<true, false>(pairs, bonds, input, out),
+        (false, true) => scatter::<false, true>(pairs, bonds, input, out),
+        (false, false) => scatter::<false, false>(pairs, bonds, input, out),
+    }
+}
+
+fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
+    pairs: &ReferencePairs,
+    bonds: &[Vec<f64>],
+    input: &ForceInputs,
+    out: &mut [ParticleForce],
+) {
+    out.fill(ParticleForce::default());
+    let block = pairs.block_size();
+    for phase in 0..3 {
+        let mut chunks: Vec<Option<&mut [ParticleForce]>> = out.chunks_mut(block).map(Some).collect();
+        let mut tasks = Vec::new();
+        for b in (phase..chunks.len()).step_by(3) {
+            let next = chunks.get_mut(b + 1).and_then(Option::take);
+            if let Some(own) = chunks[b].take() {
+                tasks.push((b * block, own, next));
+            }
+        }
+        tasks.into_par_iter().for_each(|(start, own, mut next)| {
+            let end = start + own.len();
+            for i in start..end {
+                let row = pairs.of(i);
+                let upper = pairs.upper_start(i);
+                for (p, &bond) in row[upper..].iter().zip(&bonds[i][upper..]) {
+                    if bond == 0.0 {
+                        continue;
+                    }
+                    let j = p.j as usize;
+                    let f = pair_force::<VISCOSITY, HOURGLASS>(
+                        i,
+                        j,
+                        p.dx0,
+                        p.r0,
+                        p.dw_over_r,
+                        p.hourglass_weight,
+                        bond,
+                        input,
+                    );
+                    own[i - start].add(1.0, &f);
+                    if j < end {
+                        own[j - start].add(-1.0, &f);
+                    } else if let Some(next) = next.as_deref_mut() {
+                        next[j - end].add(-1.0, &f);
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// The pair force on i from j, in the LAMMPS SMD pair forms.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // one pair's reference data, unpacked
+fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
+    i: usize,
+    j: usize,
+    dx0: Vec3,
+    r0: f64,
+    dw_over_r: f64,
+    hourglass_weight: f64,
+    bond: f64,
+    input: &ForceInputs,
+) -> PairForce {
+    let c = &input.constants;
+    let h = c.support;
+    let (xi, xj) = (input.position[i], input.position[j]);
+    let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+    let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+    // The regularised inverse distances of the LAMMPS SMD pair forms.
+    let inv_soft = 1.0 / (r + 0.1 * h);
+    let inv_direction = 1.0 / (r + 0.01 * h);
+    let vol_ij = input.volume[i] * input.volume[j] * bond;
+
+    // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (PHYSICS.md §1.5).
+    let (pi, pj) = (&input.pk1_corrected[i].0, &input.pk1_corrected[j].0);
+    let g = [dw_over_r * dx0[0], dw_over_r * dx0[1], dw_over_r * dx0[2]];
+    let mut total = [0.0; 3];
+    for (k, t) in total.iter_mut().enumerate() {
+        let (a, b) = (&pi[k], &pj[k]);
+        *t = -vol_ij * ((a[0] + b[0]) * g[0] + (a[1] + b[1]) * g[1] + (a[2] + b[2]) * g[2]);
+    }
+
+    // Artificial viscosity in the LAMMPS SMD pair form, with the quadratic term made odd in the
+    // approach rate so that it damps separating pairs instead of pushing them apart, and without
+    // LAMMPS's clamp of the approach rate to 1 % of c0. Symmetric in i and j (the masses multiply
+    // first), so that the pair force is antisymmetric to the bit.
+    let mut viscous = [0.0; 3];
+    if VISCOSITY {
+        let (vi, vj) = (input.velocity[i], input.velocity[j]);
+        let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
+        let mu = h * (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft * inv_soft;
+        let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
+        let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * dw_over_r * r0 * inv_direction;
+        viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
+    }
+
+    // Hourglass control, elastic branch (Ganzenmüller, CMAME 286 (2015) 87): the error of the
+    // separation predicted by the mean F, projected on the pair, pushed back by a spring of
+    // stiffness alpha E. The projected error is capped at 10 % of the pair distance.
+    let mut hourglass = [0.0; 3];
+    if HOURGLASS {
+        let (fi, fj) = (&input.deformation_gradient[i].0, &input.deformation_gradient[j].0);
+        let mut projected = 0.0;
+        for k in 0..3 {
+            let (a, b) = (&fi[k], &fj[k]);
+            let predicted = (a[0] + b[0]) * 0.5 * dx0[0] + (a[1] + b[1]) * 0.5 * dx0[1] + (a[2] + b[2]) * 0.5 * dx0[2];
+            projected += (predicted - dx[k]) * dx[k];
+        }
+        let projected = (projected * inv_soft).clamp(-0.1 * r, 0.1 * r);
+        let magnitude =
+            -c.hourglass_alpha * c.youngs_modulus * vol_ij * hourglass_weight * 0.5 * projected * inv_direction;
+        hourglass = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
+    }
+    for a in 0..3 {
+        total[a] = total[a] + viscous[a] + hourglass[a];
+    }
+    PairForce { total, viscous, hourglass }
 }

@@ -5,7 +5,7 @@
 
 use super::body::{Constraint, Numerics, Setup};
 use super::energy::EnergyLedger;
-use super::forces::{ForceConstants, ForceInputs, ParticleForce, particle_force};
+use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
 use super::kinematics::{MaterialPoint, deformation_gradient, update_material_point};
 use super::material::Material;
@@ -160,6 +160,8 @@ pub struct Simulation {
     velocity: Vec<Vec3>,
     velocity_estimate: Vec<Vec3>,
     force: Vec<ParticleForce>,
+    /// The forces being assembled (reused buffer; swapped with `force` once complete).
+    new_force: Vec<ParticleForce>,
     material_point: Vec<MaterialPoint>,
     /// Crack-band width h_c = V^(1/3) of each particle (m).
     crack_band: Vec<f64>,
@@ -263,6 +265,7 @@ impl Simulation {
             row_changed: vec![false; n],
             speed_bound,
             force: vec![ParticleForce::default(); n],
+            new_force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
             crack_band,
             strength_factor: body.strength_factor,
@@ -627,14 +630,19 @@ impl Simulation {
             deformation_gradient: &self.deformation_gradient,
             pk1_corrected: &self.pk1_corrected,
         };
+        pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force);
         let contact = self.projectile.map(|p| (p, contact_box(&p)));
-        let (pairs, bonds, v_half, mass, x, v_est) =
-            (&self.pairs, &self.bonds, &self.velocity, &self.mass, &self.position, &self.velocity_estimate);
-        (&mut self.force, &mut self.viscous_energy, &mut self.hourglass_energy, &mut self.contact_energy)
+        let (v_half, mass, x, v_est) = (&self.velocity, &self.mass, &self.position, &self.velocity_estimate);
+        (
+            &mut self.force,
+            &mut self.new_force,
+            &mut self.viscous_energy,
+            &mut self.hourglass_energy,
+            &mut self.contact_energy,
+        )
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (force, e_visc, e_hg, e_contact))| {
-                let mut new = particle_force(i, pairs.of(i), &bonds[i], &input);
+            .for_each(|(i, (force, new, e_visc, e_hg, e_contact))| {
                 let mut relative_drift = scale(dt, v_half[i]);
                 if let Some((p, (lower, upper))) = &contact {
                     if (0..3).all(|a| x[i][a] >= lower[a] && x[i][a] <= upper[a]) {
@@ -649,8 +657,8 @@ impl Simulation {
                 *e_visc -= dot(mean(force.viscous, new.viscous), dx);
                 *e_hg -= dot(mean(force.hourglass, new.hourglass), dx);
                 *e_contact -= dot(mean(force.contact, new.contact), relative_drift);
-                *force = new;
             });
+        std::mem::swap(&mut self.force, &mut self.new_force);
     }
 
     pub fn kinetic_energy(&self) -> f64 {

@@ -31,12 +31,19 @@ impl ReferencePair {
     }
 }
 
-/// Pair data in CSR rows, one row per particle, same layout as the neighbour list.
+/// Pair data in CSR rows, one row per particle, same layout as the neighbour list (ascending j).
 #[derive(Clone, Debug)]
 pub struct ReferencePairs {
     pub offsets: Vec<usize>,
     pub pairs: Vec<ReferencePair>,
+    /// Per row, the position of the first partner j > i: the upper half the pair forces run over.
+    upper: Vec<u32>,
+    /// Particles per block of the deterministic scatter: at least the largest j - i of a pair.
+    block_size: usize,
 }
+
+/// Smallest scatter block, so that a short index span does not make blocks too small to be worth a task.
+const MIN_BLOCK: usize = 1024;
 
 impl ReferencePairs {
     pub fn build(position: &[Vec3], neighbours: &NeighbourList, kernel: &Kernel) -> ReferencePairs {
@@ -53,11 +60,26 @@ impl ReferencePairs {
                 })
             })
             .collect();
-        ReferencePairs { offsets: neighbours.offsets.clone(), pairs }
+        let upper =
+            (0..position.len()).map(|i| neighbours.of(i).partition_point(|&j| (j as usize) < i) as u32).collect();
+        let span =
+            (0..position.len()).flat_map(|i| neighbours.of(i).last().map(|&j| (j as usize).saturating_sub(i))).max();
+        let block_size = span.unwrap_or(0).max(MIN_BLOCK);
+        ReferencePairs { offsets: neighbours.offsets.clone(), pairs, upper, block_size }
     }
 
     pub fn of(&self, i: usize) -> &[ReferencePair] {
         &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Where the partners j > i start in row i.
+    pub fn upper_start(&self, i: usize) -> usize {
+        self.upper[i] as usize
+    }
+
+    /// Particles per scatter block; no pair spans more than one block boundary.
+    pub fn block_size(&self) -> usize {
+        self.block_size
     }
 }
 

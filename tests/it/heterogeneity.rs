@@ -4,7 +4,7 @@
 
 use heterosph::heterogeneity::{self, Channel, FactorDistribution, FieldSpec, FieldType, NoiseKind, kahan_sum};
 use heterosph::lattice::Lattice;
-use heterosph::solver::forces::{ForceConstants, ForceInputs, particle_force};
+use heterosph::solver::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use heterosph::solver::kernel::{Kernel, KernelKind};
 use heterosph::solver::neighbours::NeighbourList;
 use heterosph::solver::reference::{ReferencePairs, intact_bonds, shape_inverses};
@@ -179,9 +179,11 @@ fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_w
             };
             // Interior particles only: 4 layers (two supports of 2.4 dx) from every face, so that their
             // neighbours' neighbourhoods are complete too.
+            let mut forces = vec![ParticleForce::default(); lattice.len()];
+            pair_forces(&pairs, &bonds, &input, &mut forces);
             let worst = (0..lattice.len())
                 .filter(|&i| lattice.cell(i).iter().all(|&c| (4..n - 4).contains(&c)))
-                .map(|i| norm(particle_force(i, pairs.of(i), &bonds[i], &input).total))
+                .map(|i| norm(forces[i].total))
                 .fold(0.0, f64::max);
             let residual = worst / (sigma0.norm() * dx * dx);
             println!("{label}, correction {correction}: max |f| / (|sigma0| dx^2) = {residual:.3e}");
