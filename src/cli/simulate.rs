@@ -1,8 +1,9 @@
-//! `heterosph simulate SCENE.toml [--out DIR] [--threads N]`: one run of one scene.
+//! `heterosph simulate SCENE.toml [--out DIR] [--threads N] [--vtk-every N]`: one run of one scene.
 
 use super::Outcome;
 use crate::campaign::store::write_atomically;
 use crate::metrics::{self, Metrics};
+use crate::run::frames::{Frames, write_frames};
 use crate::scene::Scene;
 use crate::solver::{RunSummary, Simulation, StopReason};
 use anyhow::{Context, Result};
@@ -19,6 +20,10 @@ pub struct Args {
     /// Worker threads for the loops inside the run (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Write ParaView frames every N steps (and the first and last) to DIR/vtk/: particles.pvd and
+    /// projectile.pvd. Replays the run, so it takes about twice as long.
+    #[arg(long, value_name = "N")]
+    vtk_every: Option<u64>,
 }
 
 /// The record of one run: what was run, with what, and how it ended.
@@ -40,21 +45,27 @@ pub fn run(args: Args) -> Result<Outcome> {
     if args.threads == Some(0) {
         anyhow::bail!("--threads 0: must be at least 1");
     }
+    if args.vtk_every == Some(0) {
+        anyhow::bail!("--vtk-every 0: must be at least 1 (steps between frames)");
+    }
     let scene = Scene::load(&args.scene)?;
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create output directory {}", out.display()))?;
     let setup = scene.setup();
     let particles = setup.body.position.len();
     eprintln!("{}: {particles} particles, end time {:e} s", scene.name, scene.numerics.end_time);
-    let (setup_wall_time_s, summary, metrics) =
-        crate::run::with_threads(args.threads, || -> Result<(f64, RunSummary, Metrics)> {
+    let frame_dir = out.join("vtk");
+    let (setup_wall_time_s, summary, metrics, frames) =
+        crate::run::with_threads(args.threads, || -> Result<(f64, RunSummary, Metrics, Option<Result<Frames>>)> {
             let started = std::time::Instant::now();
             let mut sim =
                 Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
             let setup_time = started.elapsed().as_secs_f64();
             let summary = sim.run();
             let metrics = metrics::evaluate(&scene, &sim, &summary);
-            Ok((setup_time, summary, metrics))
+            // Reported after the result files are written: a frame that cannot be written loses no result.
+            let frames = args.vtk_every.map(|every| write_frames(&scene, &sim, &summary, every, &frame_dir, None));
+            Ok((setup_time, summary, metrics, frames))
         })??;
     let result = ResultFile {
         tool: "heterosph",
@@ -86,6 +97,12 @@ pub fn run(args: Args) -> Result<Outcome> {
         summary.stop_reason
     );
     eprintln!("wrote {}", out.display());
+    if let Some(frames) = frames {
+        let frames = frames.with_context(|| {
+            format!("--vtk-every {}: cannot write the frames in {}", args.vtk_every.unwrap_or(0), frame_dir.display())
+        })?;
+        eprintln!("{}: {} frames in {}", scene.name, frames.steps.len(), frame_dir.join("particles.pvd").display());
+    }
     if let Some(p) = &metrics.projectile {
         let d = &metrics.damage;
         eprintln!(

@@ -6,3 +6,4 @@ pub mod history;
 #[cfg(feature = "parquet")]
 pub mod parquet;
 pub mod summary;
+pub mod vtk;

@@ -2,6 +2,7 @@
 //! loops inside a job share the same rayon pool (`pool` runs a campaign's jobs on it). Does not know
 //! about file formats.
 
+pub mod frames;
 pub mod interrupt;
 pub mod pool;
 pub mod progress;
