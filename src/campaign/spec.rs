@@ -1,5 +1,6 @@
 //! The campaign file (TOML, unknown keys rejected): a name, a master seed, a scene (a path, relative
-//! to the campaign file, or an inline table), overrides, the grid and zip axes and the replicates.
+//! to the campaign file, or an inline table), overrides, the grid and zip axes, the replicates and the
+//! `[output]` settings (ParaView frames; outside the job key).
 //! Parsed, then validated once into `Campaign`; every error names the file, the key and what was
 //! expected.
 
@@ -32,6 +33,97 @@ pub struct CampaignFile {
     /// Lists advanced together (all of one length), crossed with the grid.
     #[serde(default)]
     pub zip: BTreeMap<String, Vec<toml::Value>>,
+    /// What the jobs write besides their results; not part of the job key.
+    #[serde(default)]
+    pub output: OutputFile,
+}
+
+/// The `[output]` section: which jobs write ParaView frames, and how often.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputFile {
+    /// Steps between ParaView frames (the first and last step always get one).
+    pub vtk_every: Option<i64>,
+    /// The jobs that write frames: the first k in plan order (an integer) or a list of job ids.
+    pub vtk_jobs: Option<toml::Value>,
+}
+
+/// Which jobs write ParaView frames.
+#[derive(Clone, Debug, PartialEq)]
+pub enum VtkJobs {
+    /// The first k jobs in plan order.
+    First(usize),
+    /// The jobs with these ids.
+    Ids(Vec<String>),
+}
+
+/// Validated output settings. They do not change the physics, so they stay out of the job key:
+/// changing them keeps the job ids and the plan, and a resume may change them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Output {
+    /// Steps between frames, and the jobs that write them.
+    pub vtk: Option<(u64, VtkJobs)>,
+}
+
+impl Output {
+    /// Validates an `[output]` section.
+    pub fn validate(file: &OutputFile) -> Result<Output, String> {
+        let jobs = match &file.vtk_jobs {
+            None => None,
+            Some(toml::Value::Integer(k)) if *k >= 1 => Some(VtkJobs::First(*k as usize)),
+            Some(toml::Value::Array(items)) if !items.is_empty() && items.iter().all(|v| v.is_str()) => {
+                Some(VtkJobs::Ids(items.iter().filter_map(|v| v.as_str().map(String::from)).collect()))
+            }
+            Some(other) => {
+                return Err(format!(
+                    "[output] vtk_jobs = {other}: expected a job count of at least 1 (the first k jobs) or a \
+                     non-empty list of job ids (as `heterosph plan` prints them)"
+                ));
+            }
+        };
+        match (file.vtk_every, jobs) {
+            (None, None) => Ok(Output { vtk: None }),
+            (Some(every), Some(jobs)) if every >= 1 => Ok(Output { vtk: Some((every as u64, jobs)) }),
+            (Some(every), Some(_)) => {
+                Err(format!("[output] vtk_every = {every}: must be at least 1 (steps between frames)"))
+            }
+            (Some(every), None) => Err(format!(
+                "[output] vtk_every = {every} without vtk_jobs: name the jobs that write frames (vtk_jobs = 2, or a list of ids)"
+            )),
+            (None, Some(_)) => {
+                Err("[output] vtk_jobs without vtk_every: give the steps between frames (e.g. vtk_every = 50)".into())
+            }
+        }
+    }
+
+    /// The output settings of a campaign file's text, without reading its scene (for a resume whose
+    /// campaign file is gone: the copy in the results directory names its scene relative to elsewhere).
+    pub fn of_campaign_text(text: &str, path: &Path) -> Result<Output, CampaignError> {
+        let bad = |message: String| CampaignError::Invalid { path: path.into(), message };
+        let file: CampaignFile = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+        Output::validate(&file.output).map_err(bad)
+    }
+
+    /// Checks that every named job is in the plan.
+    pub fn check(&self, plan: &super::Plan) -> Result<(), String> {
+        if let Some((_, VtkJobs::Ids(ids))) = &self.vtk
+            && let Some(missing) = ids.iter().find(|id| !plan.jobs.iter().any(|j| &j.id == *id))
+        {
+            return Err(format!(
+                "[output] vtk_jobs: {missing:?} is not a job id of this plan (`heterosph plan` lists them)"
+            ));
+        }
+        Ok(())
+    }
+
+    /// Steps between frames if `job` writes them.
+    pub fn vtk_every(&self, job: &super::Job) -> Option<u64> {
+        match &self.vtk {
+            Some((every, VtkJobs::First(k))) if job.index < *k => Some(*every),
+            Some((every, VtkJobs::Ids(ids))) if ids.contains(&job.id) => Some(*every),
+            _ => None,
+        }
+    }
 }
 
 fn one() -> i64 {
@@ -76,6 +168,7 @@ pub struct Campaign {
     pub set: Vec<(String, toml::Value)>,
     pub grid: Vec<(String, Vec<toml::Value>)>,
     pub zip: Vec<(String, Vec<toml::Value>)>,
+    pub output: Output,
 }
 
 /// Scene key paths: "field" is the heterogeneity's field type.
@@ -111,6 +204,7 @@ impl Campaign {
                 file.name
             )));
         }
+        let output = Output::validate(&file.output).map_err(bad)?;
         if file.replicates < 1 {
             return Err(bad(format!("replicates = {}: must be at least 1", file.replicates)));
         }
@@ -188,6 +282,7 @@ impl Campaign {
             set: file.set.into_iter().collect(),
             grid: file.grid.into_iter().collect(),
             zip: file.zip.into_iter().collect(),
+            output,
         })
     }
 }

@@ -2,9 +2,11 @@
 //! committed result. Refuses when the campaign file changed since the plan was written.
 
 use super::Outcome;
+use super::submit::Run;
+use crate::campaign::spec::Output;
 use crate::campaign::store::Store;
 use crate::campaign::{Campaign, plan};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -29,6 +31,9 @@ pub fn run(args: Args) -> Result<Outcome> {
         std::fs::read_to_string(args.dir.join("manifest.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
     let source = manifest.as_ref().and_then(|m| m["campaign_path"].as_str()).map(PathBuf::from);
     let campaign_path = source.clone().unwrap_or_else(|| args.dir.join("campaign.toml"));
+    // The output settings may change between runs (they are not part of the job key): those of the
+    // campaign file if it is still there, else those of the copy.
+    let mut output = None;
     if let Some(path) = source.filter(|p| p.exists()) {
         let campaign = Campaign::load(&path)?;
         let now = plan::expand(&campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
@@ -41,6 +46,17 @@ pub fn run(args: Args) -> Result<Outcome> {
                 now.description
             );
         }
+        output = Some(campaign.output);
     }
-    super::submit::run_pending(&store, &plan, &campaign_path, args.threads, args.job_deadline_s, args.retry_failed)
+    let output = match output {
+        Some(o) => o,
+        None => {
+            let copy = args.dir.join("campaign.toml");
+            let text = std::fs::read_to_string(&copy).with_context(|| format!("cannot read {}", copy.display()))?;
+            Output::of_campaign_text(&text, &copy)?
+        }
+    };
+    output.check(&plan).map_err(|e| anyhow::anyhow!("{}: {e}", campaign_path.display()))?;
+    let run = Run { campaign_path: &campaign_path, threads: args.threads, deadline_s: args.job_deadline_s };
+    super::submit::run_pending(&store, &plan, &run, &output, args.retry_failed)
 }

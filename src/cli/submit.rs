@@ -2,6 +2,7 @@
 //! job that has no committed result. Also the engine of `resume`.
 
 use super::Outcome;
+use crate::campaign::spec::Output;
 use crate::campaign::store::{JobStatus, Store, write_atomically};
 use crate::campaign::{Campaign, Plan, plan};
 use anyhow::{Result, anyhow};
@@ -55,19 +56,23 @@ pub fn run(args: Args) -> Result<Outcome> {
     let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     let dir = args.out.unwrap_or_else(|| Path::new("results").join(&campaign.name));
     let store = Store::open(&dir)?;
+    campaign.output.check(&plan).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     store.record_plan(&campaign.text, &plan)?;
-    run_pending(&store, &plan, &args.campaign, args.threads, args.job_deadline_s, false)
+    let run = Run { campaign_path: &args.campaign, threads: args.threads, deadline_s: args.job_deadline_s };
+    run_pending(&store, &plan, &run, &campaign.output, false)
 }
 
-/// Runs the jobs of `plan` without a committed result (and the failed ones with `retry_failed`).
-pub fn run_pending(
-    store: &Store,
-    plan: &Plan,
-    campaign_path: &Path,
-    threads: Option<usize>,
-    deadline_s: Option<f64>,
-    retry_failed: bool,
-) -> Result<Outcome> {
+/// How the jobs run: the campaign file they came from, the thread budget and the per-job deadline (s).
+pub struct Run<'a> {
+    pub campaign_path: &'a Path,
+    pub threads: Option<usize>,
+    pub deadline_s: Option<f64>,
+}
+
+/// Runs the jobs of `plan` without a committed result (and the failed ones with `retry_failed`);
+/// the jobs that `output` names write ParaView frames.
+pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry_failed: bool) -> Result<Outcome> {
+    let Run { campaign_path, threads, deadline_s } = *run;
     if deadline_s.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         anyhow::bail!("--job-deadline-s {}: must be positive", deadline_s.unwrap_or(0.0));
     }
@@ -100,7 +105,7 @@ pub fn run_pending(
     let manifest_path = store.dir.join("manifest.json");
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     let reports = crate::run::with_threads(threads, || {
-        crate::run::pool::run_jobs(store, plan, &pending, campaign_path, deadline_s)
+        crate::run::pool::run_jobs(store, plan, &pending, campaign_path, deadline_s, output)
     })?;
     manifest.finished_unix_s = Some(unix_now());
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;

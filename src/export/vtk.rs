@@ -58,13 +58,11 @@ pub fn particle_arrays(sim: &Simulation, nominal_mass_kg: f64) -> Vec<PointArray
     ]
 }
 
-/// A base64 block of a UInt64 byte count followed by the little-endian values.
-fn binary<T: Copy>(values: &[T], to_le: impl Fn(T) -> Vec<u8>) -> String {
-    let mut bytes = Vec::with_capacity(8 + values.len() * std::mem::size_of::<T>());
-    bytes.extend_from_slice(&((values.len() * std::mem::size_of::<T>()) as u64).to_le_bytes());
-    for &v in values {
-        bytes.extend(to_le(v));
-    }
+/// A base64 block of a UInt64 byte count followed by the little-endian 4-byte values.
+fn binary(values: impl ExactSizeIterator<Item = [u8; 4]>) -> String {
+    let mut bytes = Vec::with_capacity(8 + 4 * values.len());
+    bytes.extend_from_slice(&(4 * values.len() as u64).to_le_bytes());
+    values.for_each(|v| bytes.extend_from_slice(&v));
     base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
@@ -72,7 +70,7 @@ fn float_array(out: &mut String, name: &str, components: usize, values: &[f32]) 
     let _ = writeln!(
         out,
         "<DataArray type=\"Float32\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"binary\">{}</DataArray>",
-        binary(values, |v| v.to_le_bytes().to_vec())
+        binary(values.iter().map(|v| v.to_le_bytes()))
     );
 }
 
@@ -80,7 +78,7 @@ fn int_array(out: &mut String, name: &str, values: &[i32]) {
     let _ = writeln!(
         out,
         "<DataArray type=\"Int32\" Name=\"{name}\" format=\"binary\">{}</DataArray>",
-        binary(values, |v| v.to_le_bytes().to_vec())
+        binary(values.iter().map(|v| v.to_le_bytes()))
     );
 }
 
@@ -170,13 +168,14 @@ pub fn projectile_mesh(shape: &ProjectileShape, tip: Vec3, axis: Vec3) -> (Vec<V
     let ring = |r: usize, k: usize| (1 + r * m + k % m) as i32;
     let mut triangles = Vec::new();
     for k in 0..m {
-        triangles.push([0, ring(0, k + 1), ring(0, k)]);
+        // Counter-clockwise seen from outside, so that the normals point out.
+        triangles.push([0, ring(0, k), ring(0, k + 1)]);
         for r in 0..stations.len() - 1 {
-            triangles.push([ring(r, k), ring(r, k + 1), ring(r + 1, k + 1)]);
-            triangles.push([ring(r, k), ring(r + 1, k + 1), ring(r + 1, k)]);
+            triangles.push([ring(r, k), ring(r + 1, k + 1), ring(r, k + 1)]);
+            triangles.push([ring(r, k), ring(r + 1, k), ring(r + 1, k + 1)]);
         }
         let last = stations.len() - 1;
-        triangles.push([rear, ring(last, k), ring(last, k + 1)]);
+        triangles.push([rear, ring(last, k + 1), ring(last, k)]);
     }
     (points, triangles)
 }

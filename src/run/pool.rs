@@ -3,6 +3,7 @@
 //! campaign goes on. Every finished job is committed through the store as soon as it ends.
 
 use super::interrupt;
+use crate::campaign::spec::Output;
 use crate::campaign::store::{JobStatus, Store};
 use crate::campaign::{Job, Plan};
 use crate::metrics::{self, Metrics};
@@ -42,14 +43,34 @@ pub struct JobReport {
     pub reason: Option<String>,
 }
 
-fn simulate(job: &Job, campaign_path: &Path, deadline: Option<f64>) -> Result<(RunSummary, Metrics), String> {
+/// A job's run: its summary, metrics and, when its frames were asked for and could not be written,
+/// why not.
+type Run = (RunSummary, Metrics, Option<String>);
+
+/// Runs a job; with `frames` (steps between frames, directory) a finished run also writes its
+/// ParaView frames.
+fn simulate(
+    job: &Job,
+    campaign_path: &Path,
+    deadline: Option<f64>,
+    frames: Option<(u64, &Path)>,
+) -> Result<Run, String> {
     let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
     let scene = Scene::parse(&text, campaign_path).map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(scene.setup()).map_err(|e| e.to_string())?;
     let deadline = deadline.map(|s| Instant::now() + std::time::Duration::from_secs_f64(s));
     let summary = sim.run_until(Some(interrupt::flag()), deadline);
     let metrics = metrics::evaluate(&scene, &sim, &summary);
-    Ok((summary, metrics))
+    let incomplete = matches!(summary.stop_reason, StopReason::Interrupted | StopReason::Deadline);
+    let frame_error = match frames {
+        Some((every, dir)) if !incomplete => {
+            super::frames::write_frames(&scene, &sim, &summary, every, dir, Some(interrupt::flag()))
+                .err()
+                .map(|e| format!("{e:#}"))
+        }
+        _ => None,
+    };
+    Ok((summary, metrics, frame_error))
 }
 
 /// Runs `pending` (in plan order as far as the pool allows), committing each as it ends. A job that
@@ -61,6 +82,7 @@ pub fn run_jobs(
     pending: &[&Job],
     campaign_path: &Path,
     deadline_s: Option<f64>,
+    output: &Output,
 ) -> Vec<JobReport> {
     let progress = super::progress::Progress::new(pending.len());
     let finished = AtomicUsize::new(0);
@@ -72,8 +94,10 @@ pub fn run_jobs(
                 return None;
             }
             let started = Instant::now();
-            let outcome =
-                catch_unwind(AssertUnwindSafe(|| simulate(job, campaign_path, deadline_s))).unwrap_or_else(|panic| {
+            let frame_dir = store.job_dir(job).join("vtk");
+            let frames = output.vtk_every(job).map(|every| (every, frame_dir.as_path()));
+            let outcome = catch_unwind(AssertUnwindSafe(|| simulate(job, campaign_path, deadline_s, frames)))
+                .unwrap_or_else(|panic| {
                     let message = panic
                         .downcast_ref::<String>()
                         .cloned()
@@ -82,12 +106,22 @@ pub fn run_jobs(
                     Err(format!("panic: {message}"))
                 });
             let wall_time_s = started.elapsed().as_secs_f64();
-            if outcome.as_ref().is_ok_and(|(s, _)| s.stop_reason == StopReason::Interrupted) {
+            // Interrupted in the run, or while its frames were written.
+            if outcome.as_ref().is_ok_and(|(s, _, f)| {
+                s.stop_reason == StopReason::Interrupted || (f.is_some() && interrupt::requested())
+            }) {
                 eprintln!("job {} #{} interrupted: not committed", job.id, job.index);
                 return None;
             }
             let (status, reason, summary, metrics) = match &outcome {
-                Ok((summary, metrics)) => match &summary.stop_reason {
+                // The run's result is kept; the job fails so that `resume --retry-failed` writes the frames.
+                Ok((summary, metrics, Some(why))) => (
+                    JobStatus::Failed,
+                    Some(format!("cannot write its ParaView frames: {why}")),
+                    Some(summary),
+                    Some(metrics),
+                ),
+                Ok((summary, metrics, None)) => match &summary.stop_reason {
                     StopReason::Deadline => (
                         JobStatus::Failed,
                         Some(format!("deadline: {:.1} s of wall time passed", deadline_s.unwrap_or(0.0))),

@@ -14,3 +14,4 @@ mod patch;
 mod scene_files;
 mod stats;
 mod support;
+mod vtk;
