@@ -4,6 +4,7 @@
 mod export;
 mod fields;
 mod plan;
+mod report;
 mod resume;
 mod simulate;
 mod status;
@@ -35,6 +36,8 @@ enum Command {
     Status(status::Args),
     /// Write summary.csv and stats.csv of a results directory.
     Export(export::Args),
+    /// Pictures and report.md of a results directory, in DIR/report/.
+    Report(report::Args),
 }
 
 /// What a command ended with.
@@ -53,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Resume(args) => resume::run(args),
         Command::Status(args) => status::run(args),
         Command::Export(args) => export::run(args),
+        Command::Report(args) => report::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

@@ -11,6 +11,7 @@ mod kernel;
 mod metrics;
 mod neighbours;
 mod patch;
+mod report;
 mod scene_files;
 mod stats;
 mod support;

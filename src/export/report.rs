@@ -1,0 +1,361 @@
+//! The campaign report: `report/` in a results directory, with PNG pictures of the ensemble and a
+//! `report.md` that shows them beside the statistics table. Read from the committed result files
+//! alone (as `export`): the projectile velocity of every job with the mean and 5-95 % band per field
+//! type (Hušek et al. 2018, Fig. 8), the residual-velocity distribution, box plots of the asymmetry
+//! index and the damaged fraction, damage maps of the extreme and median jobs (Fig. 7) and mass-factor
+//! maps (Fig. 6). Failed jobs are counted and listed but drawn nowhere.
+
+use super::plot::{self, CurveGroup, MapPanel};
+use super::summary::{self, Row};
+use crate::campaign::store::{read_plan, write_atomically};
+use crate::scene::{Lattice, Scene};
+use anyhow::{Context, Result, bail};
+use std::fmt::Write;
+use std::path::Path;
+
+/// Picture sizes (pixels).
+pub const VELOCITY_SIZE: (u32, u32) = (1500, 520);
+pub const RESIDUAL_SIZE: (u32, u32) = (1500, 460);
+pub const BOX_SIZE: (u32, u32) = (1500, 560);
+pub const DAMAGE_SIZE: (u32, u32) = (1500, 1300);
+pub const MASS_FACTOR_SIZE: (u32, u32) = (1500, 480);
+
+/// A picture of the report: its file name in `report/`, size and caption.
+#[derive(Clone, Debug)]
+pub struct Picture {
+    pub file: String,
+    pub size: (u32, u32),
+    pub title: String,
+    pub caption: String,
+}
+
+/// The field types of the rows in plan order, each with its ok rows.
+fn by_field(rows: &[Row]) -> Vec<(String, Vec<&Row>)> {
+    let mut out: Vec<(String, Vec<&Row>)> = Vec::new();
+    for r in rows {
+        let k = match out.iter().position(|(f, _)| *f == r.field) {
+            Some(k) => k,
+            None => {
+                out.push((r.field.clone(), Vec::new()));
+                out.len() - 1
+            }
+        };
+        if r.status == "ok" {
+            out[k].1.push(r);
+        }
+    }
+    out.retain(|(_, ok)| !ok.is_empty());
+    out
+}
+
+/// Linear interpolation of a curve at x, holding its last value past its end (a job that stopped
+/// early stopped because the projectile had left: it flies on at that speed).
+fn value_at(curve: &[(f64, f64)], x: f64) -> f64 {
+    match curve.iter().position(|p| p.0 >= x) {
+        None => curve.last().map_or(f64::NAN, |p| p.1),
+        Some(0) => curve[0].1,
+        Some(k) => {
+            let (a, b) = (curve[k - 1], curve[k]);
+            a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+        }
+    }
+}
+
+/// Mean and 5/95 % quantiles of the curves at the sample times of the longest one.
+fn band(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64, f64, f64)> {
+    let end = |c: &Vec<(f64, f64)>| c.last().map_or(f64::NEG_INFINITY, |p| p.0);
+    let Some(longest) = curves.iter().max_by(|a, b| end(a).total_cmp(&end(b))) else {
+        return Vec::new();
+    };
+    longest
+        .iter()
+        .map(|&(x, _)| {
+            let mut values: Vec<f64> = curves.iter().map(|c| value_at(c, x)).collect();
+            values.sort_by(f64::total_cmp);
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            (x, mean, crate::stats::quantile(&values, 0.05), crate::stats::quantile(&values, 0.95))
+        })
+        .collect()
+}
+
+/// What the report needs of one job beyond its summary row: its lattice, damage and mass factors.
+struct JobFields {
+    lattice: Lattice,
+    damage: Vec<f64>,
+    mass_factor: Vec<f64>,
+}
+
+fn job_fields(dir: &Path, row: &Row) -> Result<JobFields> {
+    let path = dir.join("jobs").join(&row.id).join("result.json");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let result: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{} does not parse", path.display()))?;
+    let file = serde_json::from_value(result["scene"].clone())
+        .with_context(|| format!("{}: the job's scene does not parse", path.display()))?;
+    let scene = Scene::validate(file, &row.id).with_context(|| format!("{}: the job's scene", path.display()))?;
+    let damage: Vec<f64> = result
+        .pointer("/metrics/damage_field")
+        .and_then(|d| d.as_array())
+        .map(|d| d.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
+        .unwrap_or_default();
+    if damage.len() != scene.lattice.len() {
+        bail!(
+            "{}: metrics.damage_field has {} values, the scene's lattice {} particles",
+            path.display(),
+            damage.len(),
+            scene.lattice.len()
+        );
+    }
+    // The mass factors are not stored; the field is a pure function of the scene and its seed.
+    let weights = scene.heterogeneity.is_some_and(|h| h.channel != crate::heterogeneity::Channel::Strength);
+    let mass_factor = match scene.field() {
+        Some(field) if weights => field.factor,
+        _ => vec![1.0; scene.lattice.len()],
+    };
+    Ok(JobFields { lattice: scene.lattice, damage, mass_factor })
+}
+
+/// Front face (z max, struck), mid-depth section and rear face (z min) of a field, as map panels in
+/// mm, x right and y up as seen from the front.
+fn face_panels<'a>(fields: &'a JobFields, values: &'a [f64], range: (f64, f64)) -> Vec<MapPanel<'a>> {
+    let l = &fields.lattice;
+    let [nx, ny, nz] = l.counts;
+    let span = if range.1 > range.0 { range.1 - range.0 } else { 1.0 };
+    [("front face", nz - 1), ("mid-depth section", nz / 2), ("rear face", 0)]
+        .into_iter()
+        .map(|(name, iz)| MapPanel {
+            caption: format!("{name} (layer {} of {nz} from the front)", nz - iz),
+            axes: ("x (mm)", "y (mm)"),
+            origin: (1e3 * l.origin[0], 1e3 * l.origin[1]),
+            cell: 1e3 * l.spacing,
+            counts: (nx, ny),
+            value: Box::new(move |ix, iy| (values[l.index([ix, iy, iz])] - range.0) / span),
+        })
+        .collect()
+}
+
+/// Writes `path` through a temporary PNG beside it, so that a reader never sees a partial picture
+/// (plotters picks the encoder by the extension, so the temporary ends in .png too).
+fn atomic_png(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let tmp = path.with_extension("tmp.png");
+    draw(&tmp).with_context(|| format!("cannot draw {}", path.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}
+
+fn file_stem(field: &str) -> String {
+    field.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect()
+}
+
+/// Writes `dir/report/`: every picture and report.md. Returns the pictures.
+pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
+    let plan = read_plan(dir)?;
+    let rows = summary::rows(dir, &plan);
+    let groups = by_field(&rows);
+    if groups.is_empty() {
+        bail!(
+            "{}: no job has a committed ok result yet ({} of {} committed)",
+            dir.display(),
+            rows.len(),
+            plan.jobs.len()
+        );
+    }
+    let out = dir.join("report");
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut pictures = Vec::new();
+
+    let velocity = Picture {
+        file: "velocity.png".into(),
+        size: VELOCITY_SIZE,
+        title: "Projectile velocity against time".into(),
+        caption: "Projectile speed along its axis (m/s) against time (µs), one panel per field type: every job as a \
+                  thin grey line, the ensemble mean bold and the 5-95 % band shaded (quantiles over the jobs at \
+                  each sample time; a job that stopped early, once the projectile had left, holds its last speed)."
+            .into(),
+    };
+    let curves: Vec<CurveGroup> = groups
+        .iter()
+        .map(|(field, ok)| {
+            let curves: Vec<Vec<(f64, f64)>> = ok
+                .iter()
+                .map(|r| r.history.iter().filter(|h| h[1].is_finite()).map(|h| (1e6 * h[0], h[1])).collect())
+                .collect();
+            CurveGroup { name: field.clone(), band: band(&curves), curves }
+        })
+        .collect();
+    atomic_png(&out.join(&velocity.file), |p| {
+        plot::curve_panels(p, velocity.size, &velocity.title, ("time t (µs)", "projectile velocity V (m/s)"), &curves)
+    })?;
+    pictures.push(velocity);
+
+    let metric = |ok: &[&Row], name: &str| -> Vec<f64> { ok.iter().map(|r| r.metrics[name]).collect() };
+    let residual = Picture {
+        file: "residual_velocity.png".into(),
+        size: RESIDUAL_SIZE,
+        title: "Residual velocity per field type".into(),
+        caption: "Distribution of the residual velocity V_r (m/s; 0 when the projectile did not perforate): \
+                  histogram over ten equal bins shared by the panels, each job marked below the axis."
+            .into(),
+    };
+    let values: Vec<(String, Vec<f64>)> =
+        groups.iter().map(|(f, ok)| (f.clone(), metric(ok, "residual_velocity_m_s"))).collect();
+    atomic_png(&out.join(&residual.file), |p| {
+        plot::histogram_panels(p, residual.size, &residual.title, "residual velocity V_r (m/s)", &values, 10)
+    })?;
+    pictures.push(residual);
+
+    let boxes = Picture {
+        file: "symmetry_damage_boxplots.png".into(),
+        size: BOX_SIZE,
+        title: "Crack asymmetry and damaged fraction per field type".into(),
+        caption: "Box plots per field type: the D4 asymmetry index A of the damage field (dimensionless, 0 for a \
+                  perfectly symmetric pattern) and the damaged volume fraction (D >= 0.9 or deleted). Box: \
+                  quartiles; bar: median; whiskers: smallest and largest job; dots: the jobs."
+            .into(),
+    };
+    let panels = [
+        (
+            "asymmetry index A (1)",
+            groups.iter().map(|(f, ok)| (f.clone(), metric(ok, "asymmetry_index_1"))).collect::<Vec<_>>(),
+        ),
+        ("damaged fraction (1)", groups.iter().map(|(f, ok)| (f.clone(), metric(ok, "damaged_fraction_1"))).collect()),
+    ];
+    atomic_png(&out.join(&boxes.file), |p| plot::box_panels(p, boxes.size, &boxes.title, &panels))?;
+    pictures.push(boxes);
+
+    for (field, ok) in &groups {
+        // Least damaged, median and most damaged job by damaged fraction (ties by plan order).
+        let mut ranked = ok.clone();
+        ranked.sort_by(|a, b| {
+            a.metrics["damaged_fraction_1"].total_cmp(&b.metrics["damaged_fraction_1"]).then(a.index.cmp(&b.index))
+        });
+        let chosen = [
+            ("least damaged", ranked[0]),
+            ("median", ranked[(ranked.len() - 1) / 2]),
+            ("most damaged", ranked[ranked.len() - 1]),
+        ];
+        let fields: Vec<JobFields> = chosen.iter().map(|(_, r)| job_fields(dir, r)).collect::<Result<_>>()?;
+        let labels: Vec<String> = chosen
+            .iter()
+            .map(|(role, r)| {
+                format!(
+                    "{role}: job #{} {} ({:.2} % damaged, V_r {:.1} m/s)",
+                    r.index,
+                    r.id,
+                    100.0 * r.metrics["damaged_fraction_1"],
+                    r.metrics["residual_velocity_m_s"]
+                )
+            })
+            .collect();
+        let damage = Picture {
+            file: format!("damage_{}.png", file_stem(field)),
+            size: DAMAGE_SIZE,
+            title: format!("Damage D, {field}: least damaged, median and most damaged job"),
+            caption: format!(
+                "Damage D (0 intact, 1 cracked) of the {field} jobs with the smallest, median and largest damaged \
+                 fraction (of {} ok jobs; with fewer than three, rows repeat): the front (struck) face, the \
+                 mid-depth section and the rear face, x and y in mm as seen from the front.",
+                ok.len()
+            ),
+        };
+        let map_rows: Vec<(String, Vec<MapPanel>)> =
+            fields.iter().zip(labels).map(|(f, label)| (label, face_panels(f, &f.damage, (0.0, 1.0)))).collect();
+        atomic_png(&out.join(&damage.file), |p| {
+            plot::map_rows(p, damage.size, &damage.title, &map_rows, (0.0, 1.0), "damage D (1)")
+        })?;
+        pictures.push(damage);
+
+        let median = &fields[1];
+        let range = plot::range(median.mass_factor.iter().copied(), 0.05);
+        let mass = Picture {
+            file: format!("mass_factor_{}.png", file_stem(field)),
+            size: MASS_FACTOR_SIZE,
+            title: format!("Mass factor, {field} (median job #{})", chosen[1].1.index),
+            caption: format!(
+                "Mass factor m_i / (rho dx^3) of the {field} field of the median job #{} (seed {}), colour scale \
+                 {:.3} to {:.3}: front face, mid-depth section and rear face, x and y in mm.",
+                chosen[1].1.index, chosen[1].1.seed_hex, range.0, range.1
+            ),
+        };
+        let map_rows = [(
+            format!("median job #{} {} (seed {})", chosen[1].1.index, chosen[1].1.id, chosen[1].1.seed_hex),
+            face_panels(median, &median.mass_factor, range),
+        )];
+        atomic_png(&out.join(&mass.file), |p| {
+            plot::map_rows(p, mass.size, &mass.title, &map_rows, range, "mass factor (1)")
+        })?;
+        pictures.push(mass);
+    }
+
+    let markdown = report_markdown(&plan.campaign, &plan.description, &rows, plan.jobs.len(), &pictures);
+    write_atomically(&out.join("report.md"), markdown.as_bytes())?;
+    Ok(pictures)
+}
+
+/// A number in a table: four significant digits, exponent form outside [1e-3, 1e5).
+fn number(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) { format!("{:.4}", v) } else { format!("{v:.3e}") }
+}
+
+fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usize, pictures: &[Picture]) -> String {
+    let failed: Vec<&Row> = rows.iter().filter(|r| r.status != "ok").collect();
+    let mut md = format!("# Campaign report: {campaign}\n\n");
+    let _ = writeln!(
+        md,
+        "{description}: {} committed ({} ok, {} failed), {} pending. Written by `heterosph report` from the result \
+         files; failed jobs are listed below and drawn nowhere.\n",
+        rows.len(),
+        rows.len() - failed.len(),
+        failed.len(),
+        planned - rows.len()
+    );
+    for p in pictures {
+        let _ = writeln!(md, "## {}\n\n![{}]({})\n\n*{}*\n", p.title, p.title, p.file, p.caption);
+    }
+    md += "## Statistics\n\nPer field type (and parameter point) and metric: the mean with its Student-t 95 % interval, \
+           the 5/50/95 % quantiles, and p-values against the homogeneous jobs of the same point (Mann-Whitney U, \
+           two-sample Kolmogorov-Smirnov).\n\n";
+    md += "| field | point | metric | n | mean | std | ci95 lo | ci95 hi | p05 | p50 | p95 | MW p | KS p |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    let p = |v: Option<f64>| v.map_or("".into(), number);
+    for s in summary::statistics(rows) {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            s.field,
+            s.point,
+            s.metric,
+            s.n,
+            number(s.mean),
+            number(s.std),
+            number(s.ci95_lo),
+            number(s.ci95_hi),
+            number(s.p05),
+            number(s.p50),
+            number(s.p95),
+            p(s.mann_whitney_p),
+            p(s.ks_p)
+        );
+    }
+    md += "\n## Jobs\n\n| # | job id | field | replicate | seed | status | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    for r in rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.index,
+            r.id,
+            r.field,
+            r.replicate,
+            r.seed_hex,
+            r.status,
+            number(r.metrics["residual_velocity_m_s"]),
+            number(r.metrics["damaged_fraction_1"]),
+            number(r.metrics["asymmetry_index_1"]),
+            r.reason.replace('|', "/")
+        );
+    }
+    md
+}

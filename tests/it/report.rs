@@ -1,0 +1,84 @@
+//! `heterosph report` on a tiny campaign: every picture is a valid PNG of its size with something
+//! drawn on it, and report.md shows each picture, the statistics table and every job.
+
+use crate::support::repo_path;
+use heterosph::export::report;
+use std::path::Path;
+use std::process::Command;
+
+fn heterosph() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_heterosph"))
+}
+
+/// Decodes a PNG fully; returns its size and the number of distinct colours.
+fn decode_png(path: &Path) -> ((u32, u32), usize) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let channels = info.color_type.samples();
+    let colours: std::collections::BTreeSet<&[u8]> = pixels[..info.buffer_size()].chunks_exact(channels).collect();
+    ((info.width, info.height), colours.len())
+}
+
+#[test]
+fn report_draws_every_picture_of_a_tiny_campaign() {
+    let dir = std::env::temp_dir().join(format!("heterosph-report-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // The coarse paper target (10 mm, 20 us): two field types x 2 replicates, well under a second a job.
+    let path = dir.join("tiny.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"tiny\"\nmaster_seed = 11\nreplicates = 2\nscene = {:?}\n[set]\n\"block.spacing_m\" = 0.01\n\
+             \"numerics.end_time_s\" = 2e-5\n\"numerics.output_interval_s\" = 1e-6\n\
+             \"heterogeneity.distribution\" = \"uniform\"\n\"heterogeneity.amplitude\" = 0.2\n\
+             [grid]\nfield = [\"homogeneous\", \"random\"]\n",
+            repo_path("campaigns/scenes/paper-target.toml").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let made = heterosph().arg("report").arg(&out).output().unwrap();
+    assert_eq!(made.status.code(), Some(0), "{}", String::from_utf8_lossy(&made.stderr));
+    let expected = [
+        ("velocity.png", report::VELOCITY_SIZE),
+        ("residual_velocity.png", report::RESIDUAL_SIZE),
+        ("symmetry_damage_boxplots.png", report::BOX_SIZE),
+        ("damage_homogeneous.png", report::DAMAGE_SIZE),
+        ("damage_random.png", report::DAMAGE_SIZE),
+        ("mass_factor_homogeneous.png", report::MASS_FACTOR_SIZE),
+        ("mass_factor_random.png", report::MASS_FACTOR_SIZE),
+    ];
+    let pictures: Vec<String> = std::fs::read_dir(out.join("report"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    assert_eq!(pictures.len(), expected.len(), "{pictures:?}: no temporary or extra pictures");
+    for (file, size) in expected {
+        let (got, colours) = decode_png(&out.join("report").join(file));
+        assert_eq!(got, size, "{file}");
+        // Text, axes and data in several colours: not a blank canvas (white and black alone are 2).
+        assert!(colours > 20, "{file}: only {colours} colours");
+    }
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    for (file, _) in expected {
+        assert!(md.contains(&format!("]({file})")), "report.md does not show {file}");
+    }
+    assert!(md.contains("| field | point | metric | n | mean |"));
+    assert!(md.contains("| random |  | residual_velocity_m_s | 2 |"), "{md}");
+    let plan = heterosph::campaign::store::read_plan(&out).unwrap();
+    for job in &plan.jobs {
+        assert!(md.contains(&format!("| {} | {} | {} |", job.index, job.id, job.field)), "job {} missing", job.id);
+    }
+    // A directory without results is refused, naming it.
+    let empty = dir.join("empty");
+    let refused = heterosph().arg("report").arg(&empty).output().unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains(&empty.join("plan.json").display().to_string()));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
