@@ -4,6 +4,7 @@
 mod export;
 mod fields;
 mod plan;
+mod report;
 mod resume;
 mod simulate;
 mod slurm;
@@ -38,6 +39,8 @@ enum Command {
     Export(export::Args),
     /// Write (and with --submit, submit) Slurm batch scripts that run a campaign as a job array.
     Slurm(slurm::Args),
+    /// Pictures and report.md of a results directory, in DIR/report/.
+    Report(report::Args),
 }
 
 /// What a command ended with.
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::Status(args) => status::run(args),
         Command::Export(args) => export::run(args),
         Command::Slurm(args) => slurm::run(args),
+        Command::Report(args) => report::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,
