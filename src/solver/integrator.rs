@@ -555,8 +555,9 @@ impl Simulation {
                         continue;
                     }
                     let degradation = damage_of(i).max(damage_of(j));
-                    let stretched = norm(sub(x[j], x[i])) > p.r0;
-                    let new = if !active[i] || !active[j] || (degradation >= BOND_DELETION_DAMAGE && stretched) {
+                    // Only a bond at the deletion damage needs its stretch (one square root a pair).
+                    let stretched = || norm(sub(x[j], x[i])) > p.r0;
+                    let new = if !active[i] || !active[j] || (degradation >= BOND_DELETION_DAMAGE && stretched()) {
                         0.0
                     } else {
                         1.0 - degradation
