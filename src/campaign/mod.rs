@@ -1,8 +1,9 @@
 //! Campaigns: the campaign file (`spec`), its expansion into jobs with stable ids (`plan`), the slices
-//! of a plan that shards run (`shard`), and the results directory that makes finished jobs durable and
+//! of a plan that shards run (`shard`), the drawn parameter points (`sample`), and the results directory that makes finished jobs durable and
 //! resumable (`store`). Does not run physics.
 
 pub mod plan;
+pub mod sample;
 pub mod shard;
 pub mod spec;
 pub mod store;

@@ -1,5 +1,5 @@
 //! Expansion of a campaign into jobs: the grid crossed (first key slowest), each grid cell crossed
-//! with the zip points, each of those with the replicates. A job's id is a versioned hash of its
+//! with the zip points, each of those with the sample points, each of those with the replicates. A job's id is a versioned hash of its
 //! canonical key (the fully resolved scene and the seed), so it is the same on every run and machine.
 
 use super::spec::{Campaign, SeedScope, check_scene, scene_key, set_path};
@@ -14,6 +14,11 @@ pub struct Job {
     pub id: String,
     /// The grid and zip values of the job's cell, by key path.
     pub cell: Vec<(String, toml::Value)>,
+    /// The [sample] point's index and drawn values, by key path (none without a [sample] section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_point: Option<usize>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sample: Vec<(String, toml::Value)>,
     pub replicate: usize,
     /// The seed of the job's random streams (written to heterogeneity.seed when the scene has one).
     pub seed: u64,
@@ -26,7 +31,7 @@ pub struct Job {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Plan {
     pub campaign: String,
-    /// "3 field x 2 projectile.speed_m_s x 4 replicates = 24 jobs".
+    /// "3 field x 2 projectile.speed_m_s x 4 replicates = 24 jobs", "3 field x 8 lhs points x 2 replicates = 48 jobs".
     pub description: String,
     /// Hash of the job ids in order: two plans with the same hash run the same jobs.
     pub hash: String,
@@ -82,6 +87,7 @@ pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
     let grid_sizes: Vec<usize> = campaign.grid.iter().map(|(_, v)| v.len()).collect();
     let cells: usize = grid_sizes.iter().product();
     let zip_points = campaign.zip.first().map_or(1, |(_, v)| v.len());
+    let sample_points = campaign.sample.as_ref().map_or(1, |s| s.points.len());
     let mut jobs = Vec::new();
     for cell_index in 0..cells {
         // Odometer over the grid axes, the last fastest.
@@ -96,43 +102,57 @@ pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
                 campaign.grid.iter().zip(&choice).map(|((key, values), &c)| (key.clone(), values[c].clone())).collect();
             cell.extend(campaign.zip.iter().map(|(key, values)| (key.clone(), values[z].clone())));
             let cell_text = canonical_json(&toml::Value::Table(cell.iter().cloned().collect()))?;
-            for replicate in 0..campaign.replicates {
-                let seed = match campaign.seed_scope {
-                    SeedScope::Replicate => {
-                        seed_of(&format!("heterosph-seed-v1/{}/replicate/{replicate}", campaign.master_seed))
-                    }
-                    SeedScope::Job => {
-                        seed_of(&format!("heterosph-seed-v1/{}/job/{cell_text}/{replicate}", campaign.master_seed))
+            for point in 0..sample_points {
+                let sample = campaign.sample.as_ref().map(|s| s.values(point)).unwrap_or_default();
+                // Without [sample] the texts are those of before it existed, so old ids stay valid.
+                let (point_seed_text, point_text) = match &campaign.sample {
+                    None => (String::new(), String::new()),
+                    Some(_) => {
+                        let values = canonical_json(&toml::Value::Table(sample.iter().cloned().collect()))?;
+                        (format!("sample/{values}/"), format!(", sample point {point} {values}"))
                     }
                 };
-                let mut scene = campaign.base_scene.clone();
-                for (key, value) in &cell {
-                    set_path(&mut scene, &scene_key(key), value.clone())?;
+                for replicate in 0..campaign.replicates {
+                    let seed = match campaign.seed_scope {
+                        SeedScope::Replicate => {
+                            seed_of(&format!("heterosph-seed-v1/{}/replicate/{replicate}", campaign.master_seed))
+                        }
+                        SeedScope::Job => seed_of(&format!(
+                            "heterosph-seed-v1/{}/job/{cell_text}/{point_seed_text}{replicate}",
+                            campaign.master_seed
+                        )),
+                    };
+                    let mut scene = campaign.base_scene.clone();
+                    for (key, value) in cell.iter().chain(&sample) {
+                        set_path(&mut scene, &scene_key(key), value.clone())?;
+                    }
+                    if scene.contains_key("heterogeneity") {
+                        set_path(&mut scene, "heterogeneity.seed", toml::Value::Integer(seed as i64))?;
+                    }
+                    check_scene(&scene, &campaign.path)
+                        .map_err(|e| format!("job with {cell_text}{point_text}, replicate {replicate}: {e}"))?;
+                    let field = scene
+                        .get("heterogeneity")
+                        .and_then(|h| h.get("field"))
+                        .and_then(|f| f.as_str())
+                        .unwrap_or("homogeneous")
+                        .to_string();
+                    let key = format!(
+                        "heterosph-job-v{JOB_KEY_VERSION}:{{\"scene\":{},\"seed\":{seed}}}",
+                        canonical_json(&toml::Value::Table(scene.clone()))?
+                    );
+                    jobs.push(Job {
+                        index: jobs.len(),
+                        id: hash_hex(&key),
+                        cell: cell.clone(),
+                        sample_point: campaign.sample.as_ref().map(|_| point),
+                        sample: sample.clone(),
+                        replicate,
+                        seed,
+                        field,
+                        scene,
+                    });
                 }
-                if scene.contains_key("heterogeneity") {
-                    set_path(&mut scene, "heterogeneity.seed", toml::Value::Integer(seed as i64))?;
-                }
-                check_scene(&scene, &campaign.path)
-                    .map_err(|e| format!("job with {cell_text}, replicate {replicate}: {e}"))?;
-                let field = scene
-                    .get("heterogeneity")
-                    .and_then(|h| h.get("field"))
-                    .and_then(|f| f.as_str())
-                    .unwrap_or("homogeneous")
-                    .to_string();
-                let key = format!(
-                    "heterosph-job-v{JOB_KEY_VERSION}:{{\"scene\":{},\"seed\":{seed}}}",
-                    canonical_json(&toml::Value::Table(scene.clone()))?
-                );
-                jobs.push(Job {
-                    index: jobs.len(),
-                    id: hash_hex(&key),
-                    cell: cell.clone(),
-                    replicate,
-                    seed,
-                    field,
-                    scene,
-                });
             }
         }
     }
@@ -140,6 +160,9 @@ pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
     if !campaign.zip.is_empty() {
         let keys: Vec<&str> = campaign.zip.iter().map(|(k, _)| k.as_str()).collect();
         factors.push(format!("{zip_points} zip points ({})", keys.join(", ")));
+    }
+    if let Some(sample) = &campaign.sample {
+        factors.push(format!("{sample_points} {} points", sample.method.name()));
     }
     factors.push(format!("{} replicates", campaign.replicates));
     let description = format!("{} = {} jobs", factors.join(" x "), jobs.len());

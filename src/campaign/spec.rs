@@ -1,8 +1,10 @@
 //! The campaign file (TOML, unknown keys rejected): a name, a master seed, a scene (a path, relative
-//! to the campaign file, or an inline table), overrides, the grid and zip axes and the replicates.
+//! to the campaign file, or an inline table), overrides, the grid and zip axes, the sampled
+//! parameters and the replicates.
 //! Parsed, then validated once into `Campaign`; every error names the file, the key and what was
 //! expected.
 
+use super::sample::{Sample, SampleFile};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -32,6 +34,8 @@ pub struct CampaignFile {
     /// Lists advanced together (all of one length), crossed with the grid.
     #[serde(default)]
     pub zip: BTreeMap<String, Vec<toml::Value>>,
+    /// Monte Carlo or Latin hypercube draws of continuous parameters, crossed with the cells.
+    pub sample: Option<SampleFile>,
 }
 
 fn one() -> i64 {
@@ -76,6 +80,7 @@ pub struct Campaign {
     pub set: Vec<(String, toml::Value)>,
     pub grid: Vec<(String, Vec<toml::Value>)>,
     pub zip: Vec<(String, Vec<toml::Value>)>,
+    pub sample: Option<Sample>,
 }
 
 /// Scene key paths: "field" is the heterogeneity's field type.
@@ -138,8 +143,9 @@ impl Campaign {
                 values.len()
             )));
         }
-        // Every key path must be a scene key. The reference job takes [set] and the first value of
-        // every axis; then each axis value in turn replaces its first value there.
+        // Every key path must be a scene key. The reference job takes [set], the first value of
+        // every axis and the first sample point; then each axis value and each sample point in turn
+        // replaces its first value there.
         let mut base_with_set = base_scene.clone();
         for (key, value) in &file.set {
             set_path(&mut base_with_set, &scene_key(key), value.clone())
@@ -147,25 +153,39 @@ impl Campaign {
         }
         let axes: Vec<(&str, &String, &Vec<toml::Value>)> =
             file.grid.iter().map(|(k, v)| ("grid", k, v)).chain(file.zip.iter().map(|(k, v)| ("zip", k, v))).collect();
+        let sample = file.sample.as_ref().map(|s| Sample::new(s, file.master_seed)).transpose().map_err(bad)?;
+        if let Some(sample) = &sample {
+            check_sample_keys(sample, &file, &base_with_set).map_err(bad)?;
+        }
+        // (what the error calls it, key path, first value)
+        let mut first: Vec<(String, &str, toml::Value)> = axes
+            .iter()
+            .map(|(section, key, values)| {
+                (format!("[{section}] {key:?} = {}", values[0]), key.as_str(), values[0].clone())
+            })
+            .collect();
+        if let Some(sample) = &sample {
+            let n = sample.points.len();
+            first.extend(sample.values(0).into_iter().zip(&sample.keys).map(|((_, value), key)| {
+                (format!("[sample.parameters] {key:?} = {value} at sample point 0 (of {n})"), key.as_str(), value)
+            }));
+        }
         let mut reference = base_with_set.clone();
-        for (section, key, values) in &axes {
-            set_path(&mut reference, &scene_key(key), values[0].clone())
-                .map_err(|e| bad(format!("[{section}] {key:?}: {e}")))?;
+        for (label, key, value) in &first {
+            set_path(&mut reference, &scene_key(key), value.clone()).map_err(|e| bad(format!("{label}: {e}")))?;
         }
         if let Err(e) = check_scene(&reference, path) {
-            // Name the axis whose key breaks the scene: the one without which the scene is valid.
-            let culprit = axes.iter().find(|(_, skip, _)| {
+            // Name the entry whose key breaks the scene: the one without which the scene is valid.
+            let culprit = first.iter().find(|(skip, _, _)| {
                 let mut without = base_with_set.clone();
-                for (_, key, values) in axes.iter().filter(|(_, k, _)| k != skip) {
-                    let _ = set_path(&mut without, &scene_key(key), values[0].clone());
+                for (_, key, value) in first.iter().filter(|(label, _, _)| label != skip) {
+                    let _ = set_path(&mut without, &scene_key(key), value.clone());
                 }
                 check_scene(&without, path).is_ok()
             });
             return Err(bad(match culprit {
-                Some((section, key, values)) => {
-                    format!("[{section}] {key:?} = {}: not a valid scene key path or value: {e}", values[0])
-                }
-                None => format!("the first job's scene ([set] and the first value of each axis): {e}"),
+                Some((label, _, _)) => format!("{label}: not a valid scene key path or value: {e}"),
+                None => format!("the first job's scene ([set], the first value of each axis and sample point 0): {e}"),
             }));
         }
         for (section, key, values) in &axes {
@@ -176,6 +196,9 @@ impl Campaign {
                 check_scene(&scene, path)
                     .map_err(|e| bad(format!("[{section}] {key:?} = {value}: not a valid scene value: {e}")))?;
             }
+        }
+        if let Some(sample) = &sample {
+            check_sample_points(sample, &reference, path).map_err(bad)?;
         }
         Ok(Campaign {
             name: file.name.clone(),
@@ -188,8 +211,68 @@ impl Campaign {
             set: file.set.into_iter().collect(),
             grid: file.grid.into_iter().collect(),
             zip: file.zip.into_iter().collect(),
+            sample,
         })
     }
+}
+
+/// The value at a dotted key path, if there is one.
+fn get_path<'a>(table: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
+    let (first, rest) = path.split_once('.').unwrap_or((path, ""));
+    let value = table.get(first)?;
+    if rest.is_empty() { Some(value) } else { get_path(value.as_table()?, rest) }
+}
+
+/// Each sampled key is in no other section, and numeric where the scene (with [set]) has it.
+fn check_sample_keys(sample: &Sample, file: &CampaignFile, scene: &toml::Table) -> Result<(), String> {
+    let sections: [(&str, Vec<&String>); 3] =
+        [("set", file.set.keys().collect()), ("grid", file.grid.keys().collect()), ("zip", file.zip.keys().collect())];
+    for key in &sample.keys {
+        if let Some((section, _)) =
+            sections.iter().find(|(_, keys)| keys.iter().any(|k| scene_key(k) == scene_key(key)))
+        {
+            return Err(format!(
+                "[sample.parameters] {key:?}: also in [{section}]; a key is either sampled or set/listed, not both"
+            ));
+        }
+        match get_path(scene, &scene_key(key)) {
+            Some(toml::Value::Float(_) | toml::Value::Integer(_)) | None => {}
+            Some(other) => {
+                return Err(format!(
+                    "[sample.parameters] {key:?}: the scene's value there is {other}, not a number; \
+                     only numeric keys can be sampled"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every drawn point makes a valid scene on the first job's; an error names the point and, where
+/// one parameter alone breaks the scene, that parameter.
+fn check_sample_points(sample: &Sample, reference: &toml::Table, path: &Path) -> Result<(), String> {
+    let n = sample.points.len();
+    for p in 1..n {
+        let values = sample.values(p);
+        let mut scene = reference.clone();
+        for (key, value) in &values {
+            set_path(&mut scene, &scene_key(key), value.clone())
+                .map_err(|e| format!("[sample.parameters] {key:?}: {e}"))?;
+        }
+        if let Err(e) = check_scene(&scene, path) {
+            let culprit = values.iter().find(|(key, value)| {
+                let mut alone = reference.clone();
+                set_path(&mut alone, &scene_key(key), value.clone()).is_ok() && check_scene(&alone, path).is_err()
+            });
+            return Err(match culprit {
+                Some((key, value)) => format!(
+                    "[sample.parameters] {key:?} = {value} at sample point {p} (of {n}): not a valid scene value: {e}"
+                ),
+                None => format!("sample point {p} (of {n}) on the first job's scene: {e}"),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Parses and validates a scene table; the error text is the scene's own (it names the key).

@@ -20,7 +20,11 @@ pub fn run(args: Args) -> Result<Outcome> {
         writeln!(out, "{}: {}", campaign.name, plan.description)?;
         writeln!(out, "plan hash {}", plan.hash)?;
         for job in &plan.jobs {
-            let cell: Vec<String> = job.cell.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            let mut cell: Vec<String> = job.cell.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            if let Some(point) = job.sample_point {
+                cell.push(format!("point {point}"));
+                cell.extend(job.sample.iter().map(|(k, v)| format!("{k}={v}")));
+            }
             let (index, id, field, replicate, seed) = (job.index, &job.id, &job.field, job.replicate, job.seed);
             writeln!(out, "{index:>5} {id} {field} replicate {replicate} seed {seed:016x} {}", cell.join(" "))?;
         }

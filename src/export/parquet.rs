@@ -38,6 +38,13 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
     for (k, key) in keys.iter().enumerate() {
         columns.push(text(key, rows.iter().map(|r| r.cell[k].1.clone())));
     }
+    if let Some(first) = rows.first().filter(|r| r.sample_point.is_some()) {
+        let points = rows.iter().map(|r| r.sample_point.unwrap_or_default() as u64).collect::<Vec<u64>>();
+        columns.push(Column::new("sample_point".into(), points));
+        for (k, (key, _)) in first.sample.iter().enumerate() {
+            columns.push(numbers(key, rows.iter().map(|r| r.sample.get(k).map_or(f64::NAN, |s| s.1))));
+        }
+    }
     columns.push(text("status", rows.iter().map(|r| r.status.clone())));
     columns.push(text("reason", rows.iter().map(|r| r.reason.clone())));
     columns.push(numbers("wall_time_s", rows.iter().map(|r| r.wall_time_s)));

@@ -28,6 +28,9 @@ pub struct Row {
     pub replicate: usize,
     pub seed_hex: String,
     pub cell: Vec<(String, String)>,
+    /// The [sample] point and its drawn values by key path (columns after the cell's).
+    pub sample_point: Option<usize>,
+    pub sample: Vec<(String, f64)>,
     pub status: String,
     pub reason: String,
     pub wall_time_s: f64,
@@ -87,6 +90,8 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             replicate: job.replicate,
             seed_hex: format!("{:016x}", job.seed),
             cell: job.cell.iter().filter(|(k, _)| k != "field").map(|(k, v)| (k.clone(), v.to_string())).collect(),
+            sample_point: job.sample_point,
+            sample: job.sample.iter().map(|(k, v)| (k.clone(), v.as_float().unwrap_or(f64::NAN))).collect(),
             status: r["status"].as_str().unwrap_or("unknown").to_string(),
             reason: r["reason"].as_str().unwrap_or("").to_string(),
             wall_time_s: r["wall_time_s"].as_f64().unwrap_or(f64::NAN),
@@ -108,6 +113,10 @@ pub fn summary_csv(rows: &[Row]) -> String {
     let mut header =
         vec!["index", "job_id", "field", "replicate", "seed_hex"].into_iter().map(String::from).collect::<Vec<_>>();
     header.extend(cell_keys.iter().cloned());
+    if let Some(first) = rows.first().filter(|r| r.sample_point.is_some()) {
+        header.push("sample_point".into());
+        header.extend(first.sample.iter().map(|(k, _)| k.clone()));
+    }
     header.extend(["status", "reason", "wall_time_s"].map(String::from));
     header.extend(METRICS.iter().map(|(n, _)| n.to_string()));
     let mut csv = header.join(",") + "\n";
@@ -116,6 +125,10 @@ pub fn summary_csv(rows: &[Row]) -> String {
         let mut cells =
             vec![r.index.to_string(), r.id.clone(), r.field.clone(), r.replicate.to_string(), r.seed_hex.clone()];
         cells.extend(r.cell.iter().map(|(_, v)| csv_field(v)));
+        if let Some(point) = r.sample_point {
+            cells.push(point.to_string());
+            cells.extend(r.sample.iter().map(|(_, v)| format!("{v}")));
+        }
         cells.extend([r.status.clone(), csv_field(&r.reason), format!("{}", r.wall_time_s)]);
         cells.extend(METRICS.iter().map(|(n, _)| if ok { format!("{}", r.metrics[*n]) } else { "NaN".into() }));
         csv += &(cells.join(",") + "\n");
@@ -123,6 +136,8 @@ pub fn summary_csv(rows: &[Row]) -> String {
     csv
 }
 
+/// The statistics' groups are field x grid/zip cell: a [sample] study asks for the spread over its
+/// drawn points, so the points of a cell are pooled (n = points x replicates), not grouped apart.
 pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
     rows.iter()
         .map(|r| Outcome {

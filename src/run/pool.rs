@@ -28,6 +28,10 @@ struct JobResult<'a> {
     seed: u64,
     seed_hex: String,
     cell: &'a [(String, toml::Value)],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sample_point: Option<usize>,
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    sample: &'a [(String, toml::Value)],
     wall_time_s: f64,
     summary: Option<&'a RunSummary>,
     metrics: Option<&'a Metrics>,
@@ -112,6 +116,8 @@ pub fn run_jobs(
                 seed: job.seed,
                 seed_hex: format!("{:016x}", job.seed),
                 cell: &job.cell,
+                sample_point: job.sample_point,
+                sample: &job.sample,
                 wall_time_s,
                 summary,
                 metrics,
