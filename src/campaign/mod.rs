@@ -1,6 +1,6 @@
-//! Campaigns: the campaign file (`spec`), its expansion into jobs with stable ids (`plan`), the slices
-//! of a plan that shards run (`shard`), the drawn parameter points (`sample`), and the results directory that makes finished jobs durable and
-//! resumable (`store`). Does not run physics.
+//! Campaigns: the campaign file (`spec`) and its drawn parameter points (`sample`), its expansion into
+//! jobs with stable ids (`plan`), the slices of a plan that shards run (`shard`), and the results
+//! directory that makes finished jobs durable and resumable (`store`). Does not run physics.
 
 pub mod plan;
 pub mod sample;

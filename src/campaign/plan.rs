@@ -1,6 +1,7 @@
 //! Expansion of a campaign into jobs: the grid crossed (first key slowest), each grid cell crossed
-//! with the zip points, each of those with the sample points, each of those with the replicates. A job's id is a versioned hash of its
-//! canonical key (the fully resolved scene and the seed), so it is the same on every run and machine.
+//! with the zip points, each of those with the [sample] points, each of those with the replicates.
+//! A job's id is a versioned hash of its canonical key (the fully resolved scene, sampled values
+//! included, and the seed), so it is the same on every run and machine.
 
 use super::spec::{Campaign, SeedScope, check_scene, scene_key, set_path};
 use serde::{Deserialize, Serialize};

@@ -207,6 +207,7 @@ fn shipped_campaigns_plan() {
     for (file, description) in [
         ("campaigns/smoke.toml", "3 field x 2 replicates = 6 jobs"),
         ("campaigns/paper.toml", "5 field x 16 replicates = 80 jobs"),
+        ("campaigns/sample-lhs.toml", "2 field x 6 lhs points x 1 replicates = 12 jobs"),
     ] {
         let p = plan::expand(&Campaign::load(&repo_path(file)).unwrap()).unwrap();
         assert_eq!(p.description, description, "{file}");

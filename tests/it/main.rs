@@ -11,6 +11,7 @@ mod kernel;
 mod metrics;
 mod neighbours;
 mod patch;
+mod sample;
 mod scene_files;
 mod shard;
 mod slurm;
