@@ -1,7 +1,8 @@
 //! Ensemble statistics over many job outcomes (PHYSICS.md §5.4): per group (field type x parameter
-//! point; [sample] points are pooled within their grid/zip cell) and metric, n, mean, standard deviation, the Student-t 95 % interval of the mean and the
-//! 5/50/95 % quantiles; each field type against the homogeneous baseline of the same point by
-//! Mann-Whitney U and two-sample Kolmogorov-Smirnov p-values. Pure functions; no I/O.
+//! point; [sample] points are pooled within their grid/zip cell) and metric, n, mean, standard
+//! deviation, the Student-t 95 % interval of the mean and the 5/50/95 % quantiles; each field type
+//! against the homogeneous baseline of the same point by Mann-Whitney U and two-sample
+//! Kolmogorov-Smirnov p-values. Pure functions; no I/O.
 
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
