@@ -74,14 +74,15 @@ fn bad_campaign_files_give_their_expected_message() {
         let expected = text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).unwrap();
         let message = match Campaign::load(&path).map(|c| plan::expand(&c)) {
             Ok(Ok(_)) => panic!("{} was accepted", path.display()),
-            Ok(Err(e)) => e,
+            // A job's error, as the commands print it: after the file's name.
+            Ok(Err(e)) => format!("{}: {e}", path.display()),
             Err(e) => e.to_string(),
         };
         assert!(message.contains(expected), "{}:\n  got:      {message}\n  expected: {expected}", path.display());
         assert!(message.starts_with(&path.display().to_string()), "must name the file: {message}");
         checked += 1;
     }
-    assert!(checked >= 6);
+    assert!(checked >= 20);
 }
 
 /// How many jobs have a committed result.json.
