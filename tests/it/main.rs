@@ -12,6 +12,7 @@ mod metrics;
 mod neighbours;
 mod patch;
 mod report;
+mod sample;
 mod scene_files;
 mod shard;
 mod slurm;
