@@ -9,7 +9,7 @@
 //! the next block. Blocks b = c (mod 3) run in parallel in phase c, which leaves every particle's
 //! sum in one fixed order.
 
-use super::reference::ReferencePairs;
+use super::reference::{ReferencePair, ReferencePairs};
 use super::tensor::{Mat3, Vec3};
 use rayon::prelude::*;
 
@@ -105,28 +105,23 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
             for i in start..end {
                 let row = pairs.of(i);
                 let upper = pairs.upper_start(i);
+                // Row i's own pairs add to a local copy: nothing else writes to i meanwhile (its partners
+                // here are all j > i), so the sum and its order are those of adding in place.
+                let mut own_i = own[i - start];
                 for (p, &bond) in row[upper..].iter().zip(&bonds[i][upper..]) {
                     if bond == 0.0 {
                         continue;
                     }
                     let j = p.j as usize;
-                    let f = pair_force::<VISCOSITY, HOURGLASS>(
-                        i,
-                        j,
-                        p.dx0,
-                        p.r0,
-                        p.dw_over_r,
-                        p.hourglass_weight,
-                        bond,
-                        input,
-                    );
-                    own[i - start].add(1.0, &f);
+                    let f = pair_force::<VISCOSITY, HOURGLASS>(i, j, p, bond, input);
+                    own_i.add(1.0, &f);
                     if j < end {
                         own[j - start].add(-1.0, &f);
                     } else if let Some(next) = next.as_deref_mut() {
                         next[j - end].add(-1.0, &f);
                     }
                 }
+                own[i - start] = own_i;
             }
         });
     }
@@ -134,19 +129,16 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
 
 /// The pair force on i from j, in the LAMMPS SMD pair forms.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // one pair's reference data, unpacked
 fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     i: usize,
     j: usize,
-    dx0: Vec3,
-    r0: f64,
-    dw_over_r: f64,
-    hourglass_weight: f64,
+    p: &ReferencePair,
     bond: f64,
     input: &ForceInputs,
 ) -> PairForce {
     let c = &input.constants;
     let h = c.support;
+    let (dx0, r0, dw_over_r, hourglass_weight) = (p.dx0, p.r0, p.dw_over_r, p.hourglass_weight);
     let (xi, xj) = (input.position[i], input.position[j]);
     let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
     let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
