@@ -39,6 +39,20 @@ pub struct Plan {
     pub jobs: Vec<Job>,
 }
 
+/// The simulation a job stands for: its resolved scene, without the seed where the field draws no
+/// random numbers (homogeneous). Jobs with equal physics keys give bit-identical results (the solver is
+/// deterministic), so a campaign runs one of them and commits its result for the others: the
+/// homogeneous replicates of a study cost one run.
+pub fn physics_key(job: &Job) -> Result<String, String> {
+    let mut scene = job.scene.clone();
+    if job.field == "homogeneous"
+        && let Some(toml::Value::Table(h)) = scene.get_mut("heterogeneity")
+    {
+        h.remove("seed");
+    }
+    canonical_json(&toml::Value::Table(scene))
+}
+
 /// A key's canonical JSON text: keys sorted, -0.0 written as 0.0, NaN and infinities refused.
 pub fn canonical_json(value: &toml::Value) -> Result<String, String> {
     Ok(match value {

@@ -33,6 +33,9 @@ struct JobResult<'a> {
     sample_point: Option<usize>,
     #[serde(skip_serializing_if = "<[_]>::is_empty")]
     sample: &'a [(String, toml::Value)],
+    /// The job whose run this result is (same physics key, see `plan::physics_key`); none when it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    result_of: Option<&'a str>,
     wall_time_s: f64,
     summary: Option<&'a RunSummary>,
     metrics: Option<&'a Metrics>,
@@ -91,11 +94,13 @@ pub fn run_jobs(
     let progress = super::progress::Progress::new(pending.len());
     let finished = AtomicUsize::new(0);
     let total = pending.len();
-    let mut reports: Vec<JobReport> = pending
+    let groups = twin_groups(pending, output);
+    let mut reports: Vec<JobReport> = groups
         .par_iter()
-        .filter_map(|job| {
+        .flat_map_iter(|group| {
+            let job = group[0];
             if interrupt::requested() {
-                return None;
+                return Vec::new();
             }
             let started = Instant::now();
             let frame_dir = store.job_dir(job).join("vtk");
@@ -115,7 +120,7 @@ pub fn run_jobs(
                 s.stop_reason == StopReason::Interrupted || (f.is_some() && interrupt::requested())
             }) {
                 eprintln!("job {} #{} interrupted: not committed", job.id, job.index);
-                return None;
+                return Vec::new();
             }
             let (status, reason, summary, metrics) = match &outcome {
                 // The run's result is kept; the job fails so that `resume --retry-failed` writes the frames.
@@ -139,53 +144,87 @@ pub fn run_jobs(
                 },
                 Err(why) => (JobStatus::Failed, Some(why.clone()), None, None),
             };
-            let result = JobResult {
-                job_id: &job.id,
-                plan_hash: &plan.hash,
-                index: job.index,
-                status,
-                reason: reason.clone(),
-                field: &job.field,
-                replicate: job.replicate,
-                seed: job.seed,
-                seed_hex: format!("{:016x}", job.seed),
-                cell: &job.cell,
-                sample_point: job.sample_point,
-                sample: &job.sample,
-                wall_time_s,
-                summary,
-                metrics,
-                scene: &job.scene,
-            };
-            let mut files = Vec::new();
-            if let Some(s) = summary {
-                files.push(("history.csv", crate::export::history::history_csv(s).into_bytes()));
+            let (run_status, run_reason) = (status, reason);
+            let mut reports = Vec::with_capacity(group.len());
+            for (k, &job) in group.iter().enumerate() {
+                let (status, reason) = (run_status, run_reason.clone());
+                let (result_of, wall_time_s) =
+                    if k == 0 { (None, wall_time_s) } else { (Some(group[0].id.as_str()), 0.0) };
+                let result = JobResult {
+                    job_id: &job.id,
+                    plan_hash: &plan.hash,
+                    index: job.index,
+                    status,
+                    reason: reason.clone(),
+                    field: &job.field,
+                    replicate: job.replicate,
+                    seed: job.seed,
+                    seed_hex: format!("{:016x}", job.seed),
+                    cell: &job.cell,
+                    sample_point: job.sample_point,
+                    sample: &job.sample,
+                    result_of,
+                    wall_time_s,
+                    summary,
+                    metrics,
+                    scene: &job.scene,
+                };
+                let mut files = Vec::new();
+                if let Some(s) = summary {
+                    files.push(("history.csv", crate::export::history::history_csv(s).into_bytes()));
+                }
+                let committed = serde_json::to_vec_pretty(&result)
+                    .map_err(|e| e.to_string())
+                    .and_then(|json| store.commit(job, &files, &json).map_err(|e| format!("{e:#}")));
+                let (status, reason) = match committed {
+                    Ok(()) => (status, reason),
+                    Err(why) => (JobStatus::Failed, Some(format!("not committed: {why}"))),
+                };
+                let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+                let residual =
+                    metrics.and_then(|m| m.projectile).map(|p| format!(", V_r {:.1} m/s", p.residual_velocity_m_s));
+                let took = match result_of {
+                    None => format!("in {wall_time_s:.1} s"),
+                    Some(id) => format!("(the result of job {id}, same physics)"),
+                };
+                let line = format!(
+                    "[{n}/{total}] job {} #{} ({}, replicate {}) {:?}{} {took}{}",
+                    job.id,
+                    job.index,
+                    job.field,
+                    job.replicate,
+                    status,
+                    residual.unwrap_or_default(),
+                    reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
+                );
+                progress.finished(&line, status == JobStatus::Failed);
+                reports.push(JobReport { index: job.index, status, reason });
             }
-            let committed = serde_json::to_vec_pretty(&result)
-                .map_err(|e| e.to_string())
-                .and_then(|json| store.commit(job, &files, &json).map_err(|e| format!("{e:#}")));
-            let (status, reason) = match committed {
-                Ok(()) => (status, reason),
-                Err(why) => (JobStatus::Failed, Some(format!("not committed: {why}"))),
-            };
-            let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
-            let residual =
-                metrics.and_then(|m| m.projectile).map(|p| format!(", V_r {:.1} m/s", p.residual_velocity_m_s));
-            let line = format!(
-                "[{n}/{total}] job {} #{} ({}, replicate {}) {:?}{} in {wall_time_s:.1} s{}",
-                job.id,
-                job.index,
-                job.field,
-                job.replicate,
-                status,
-                residual.unwrap_or_default(),
-                reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
-            );
-            progress.finished(&line, status == JobStatus::Failed);
-            Some(JobReport { index: job.index, status, reason })
+            reports
         })
         .collect();
     progress.finish();
     reports.sort_by_key(|r| r.index);
     reports
+}
+
+/// The pending jobs grouped by physics key, in plan order: the first of a group runs and the others
+/// commit its result. A job that writes ParaView frames runs on its own.
+fn twin_groups<'a>(pending: &[&'a Job], output: &Output) -> Vec<Vec<&'a Job>> {
+    let mut groups: Vec<Vec<&Job>> = Vec::new();
+    let mut by_key: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for &job in pending {
+        let key = match crate::campaign::plan::physics_key(job) {
+            Ok(key) if output.vtk_every(job).is_none() => key,
+            _ => format!("own:{}", job.id),
+        };
+        match by_key.get(&key) {
+            Some(&g) => groups[g].push(job),
+            None => {
+                by_key.insert(key, groups.len());
+                groups.push(vec![job]);
+            }
+        }
+    }
+    groups
 }

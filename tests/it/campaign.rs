@@ -97,7 +97,9 @@ fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> 
     for entry in std::fs::read_dir(dir.join("jobs")).unwrap() {
         let path = entry.unwrap().path().join("result.json");
         let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        // Provenance, not results: which run a same-physics job's result came from depends on timing.
         v.as_object_mut().unwrap().remove("wall_time_s");
+        v.as_object_mut().unwrap().remove("result_of");
         let summary = v["summary"].as_object_mut().unwrap();
         for timing in ["wall_time_s", "particle_steps_per_s", "threads"] {
             summary.remove(timing);
@@ -139,6 +141,17 @@ fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on
     let run = heterosph().args(["submit", "--threads", "2", "--out"]).arg(&whole).arg(&path).output().unwrap();
     assert_eq!(run.status.code(), Some(0));
     assert_eq!(after, results(&whole));
+    // The homogeneous replicates are one simulation (the field draws no random numbers): one ran and
+    // the other carries its result, bit for bit.
+    let homogeneous: Vec<serde_json::Value> =
+        results_raw(&whole).into_iter().filter(|r| r["field"] == "homogeneous").collect();
+    assert_eq!(homogeneous.len(), 2);
+    let (ran, copied) = if homogeneous[0]["result_of"].is_null() { (0, 1) } else { (1, 0) };
+    assert_eq!(homogeneous[copied]["result_of"], homogeneous[ran]["job_id"]);
+    assert_eq!(homogeneous[copied]["metrics"], homogeneous[ran]["metrics"]);
+    assert_ne!(homogeneous[copied]["seed"], homogeneous[ran]["seed"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.matches("same physics").count(), 1, "{stderr}");
     // A changed campaign is refused on resume, with what changed.
     std::fs::write(&path, std::fs::read_to_string(&path).unwrap().replace("replicates = 2", "replicates = 3")).unwrap();
     let refused = heterosph().arg("resume").arg(&killed).output().unwrap();
