@@ -3,7 +3,7 @@
 use super::Outcome;
 use crate::campaign::store::write_atomically;
 use crate::metrics::{self, Metrics};
-use crate::run::frames::{Frames, write_frames};
+use crate::run::frames::{FrameWriter, Frames};
 use crate::scene::Scene;
 use crate::solver::{RunSummary, Simulation, StopReason};
 use anyhow::{Context, Result};
@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long)]
     threads: Option<usize>,
     /// Write ParaView frames every N steps (and the first and last) to DIR/vtk/: particles.pvd and
-    /// projectile.pvd. Replays the run, so it takes about twice as long.
+    /// projectile.pvd, written while the run goes.
     #[arg(long, value_name = "N")]
     vtk_every: Option<u64>,
 }
@@ -61,10 +61,14 @@ pub fn run(args: Args) -> Result<Outcome> {
             let mut sim =
                 Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
             let setup_time = started.elapsed().as_secs_f64();
-            let summary = sim.run();
+            let mut writer = args.vtk_every.map(|every| FrameWriter::new(&scene, every, &frame_dir));
+            let summary = match &mut writer {
+                Some(Ok(w)) => sim.run_observed(None, None, &mut |s| w.observe(s)),
+                _ => sim.run(),
+            };
             let metrics = metrics::evaluate(&scene, &sim, &summary);
             // Reported after the result files are written: a frame that cannot be written loses no result.
-            let frames = args.vtk_every.map(|every| write_frames(&scene, &sim, &summary, every, &frame_dir, None));
+            let frames = writer.map(|w| w.and_then(|w| w.finish(&sim)));
             Ok((setup_time, summary, metrics, frames))
         })??;
     let result = ResultFile {

@@ -54,8 +54,8 @@ pub struct JobReport {
 /// why not.
 type Run = (RunSummary, Metrics, Option<String>);
 
-/// Runs a job; with `frames` (steps between frames, directory) a finished run also writes its
-/// ParaView frames.
+/// Runs a job; with `frames` (steps between frames, directory) the run writes its ParaView frames
+/// as it goes.
 fn simulate(
     job: &Job,
     campaign_path: &Path,
@@ -66,17 +66,13 @@ fn simulate(
     let scene = Scene::parse(&text, campaign_path).map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(scene.setup()).map_err(|e| e.to_string())?;
     let deadline = deadline.map(|s| Instant::now() + std::time::Duration::from_secs_f64(s));
-    let summary = sim.run_until(Some(interrupt::flag()), deadline);
-    let metrics = metrics::evaluate(&scene, &sim, &summary);
-    let incomplete = matches!(summary.stop_reason, StopReason::Interrupted | StopReason::Deadline);
-    let frame_error = match frames {
-        Some((every, dir)) if !incomplete => {
-            super::frames::write_frames(&scene, &sim, &summary, every, dir, Some(interrupt::flag()))
-                .err()
-                .map(|e| format!("{e:#}"))
-        }
-        _ => None,
+    let mut writer = frames.map(|(every, dir)| super::frames::FrameWriter::new(&scene, every, dir));
+    let summary = match &mut writer {
+        Some(Ok(w)) => sim.run_observed(Some(interrupt::flag()), deadline, &mut |s| w.observe(s)),
+        _ => sim.run_until(Some(interrupt::flag()), deadline),
     };
+    let metrics = metrics::evaluate(&scene, &sim, &summary);
+    let frame_error = writer.and_then(|w| w.and_then(|w| w.finish(&sim)).err()).map(|e| format!("{e:#}"));
     Ok((summary, metrics, frame_error))
 }
 

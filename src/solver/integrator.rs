@@ -753,7 +753,19 @@ impl Simulation {
 
     /// `run`, stopping early when `stop` is set or `deadline` passes (checked every step).
     pub fn run_until(&mut self, stop: Option<&std::sync::atomic::AtomicBool>, deadline: Option<Instant>) -> RunSummary {
+        self.run_observed(stop, deadline, &mut |_| {})
+    }
+
+    /// `run_until`, showing `observe` the state before the first step and after every step (frames,
+    /// probes); the observer cannot change the run.
+    pub fn run_observed(
+        &mut self,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+        deadline: Option<Instant>,
+        observe: &mut dyn FnMut(&Simulation),
+    ) -> RunSummary {
         let started = Instant::now();
+        observe(self);
         let end = self.numerics.end_time;
         let interval = self.numerics.output_interval;
         let mut history = vec![self.sample()];
@@ -775,6 +787,7 @@ impl Simulation {
                 stop_reason = StopReason::Diverged(why);
                 break;
             }
+            observe(self);
             if self.time >= next_output * (1.0 - 1e-9) || self.time >= end * (1.0 - 1e-9) {
                 let sample = self.sample();
                 history.push(sample);

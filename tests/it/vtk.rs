@@ -201,7 +201,7 @@ fn simulate_frames_read_back_with_the_runs_times_and_final_damage() {
         // A homogeneous target: every mass factor is 1.
         assert!(frame.arrays["mass_factor_1"].1.iter().all(|&f| (f - 1.0).abs() < 1e-6));
     }
-    // The replay passed through the run's own states: the last frame's damage is the run's final
+    // The frames are the run's own states: the last frame's damage is the run's final
     // damage field (to f32 rounding), and the first frame has none.
     let first = read_vtp(&vtk_dir.join(&frames[0].1));
     assert!(first.arrays["damage_1"].1.iter().all(|&d| d == 0.0));
