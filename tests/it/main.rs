@@ -16,6 +16,7 @@ mod sample;
 mod scene_files;
 mod shard;
 mod slurm;
+mod stability;
 mod stats;
 mod support;
 mod vtk;
