@@ -99,7 +99,7 @@ fn run(name: &str, scene: &Scene) -> Outcome {
 /// spring, so a particle struck by it leaves at most as from an elastic collision with an infinitely
 /// heavy wall: at 2 V - u (normal components, V the nose's velocity, u the particle's before). Material
 /// ahead of the nose moves with it (u along V) or rests, so |2 V - u| <= 2 v0; only ejecta moving back
-/// against the nose could do better, and concrete throws none at a fraction of v0. The stress waves
+/// against the nose could do better, and crater ejecta of concrete move at a small fraction of v0. The stress waves
 /// the contact drives carry particle velocities below v0. A deleted particle flies free and touches
 /// only the nose, so the same bound holds. Nothing else puts energy in: a faster particle is numerical.
 /// (The solver's own divergence bound, SPEED_BOUND_FACTOR (c_p + v0), is 12.8 km/s at 500 m/s, and
