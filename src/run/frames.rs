@@ -63,7 +63,7 @@ impl FrameWriter {
 
     /// The observer of the run: writes the state if its step is due.
     pub fn observe(&mut self, sim: &Simulation) {
-        if sim.steps() % self.every == 0 {
+        if sim.steps().is_multiple_of(self.every) {
             self.write(sim);
         }
     }
