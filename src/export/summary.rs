@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The metrics a summary row carries: column name and JSON pointer into result.json.
-pub const METRICS: [(&str, &str); 9] = [
+pub const METRICS: [(&str, &str); 10] = [
     ("residual_velocity_m_s", "/metrics/projectile/residual_velocity_m_s"),
     ("damaged_fraction_1", "/metrics/damage/damaged_fraction_1"),
     ("mean_damage_1", "/metrics/damage/mean_damage_1"),
@@ -16,6 +16,7 @@ pub const METRICS: [(&str, &str); 9] = [
     ("rear_spall_area_m2", "/metrics/damage/rear_spall_area_m2"),
     ("crack_count_1", "/metrics/damage/crack_count"),
     ("asymmetry_index_1", "/metrics/symmetry/asymmetry_index"),
+    ("coarse_asymmetry_index_1", "/metrics/coarse_asymmetry_index"),
     ("fourfold_fraction_1", "/metrics/angular_spectrum/fourfold_fraction_1"),
     ("energy_error_1", "/summary/max_relative_energy_error"),
 ];
@@ -79,10 +80,14 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
         if r["plan_hash"] != plan.hash.as_str() {
             continue;
         }
-        let metrics = METRICS
+        let mut metrics: BTreeMap<String, f64> = METRICS
             .iter()
             .map(|(name, pointer)| (name.to_string(), r.pointer(pointer).and_then(|v| v.as_f64()).unwrap_or(f64::NAN)))
             .collect();
+        // Results committed before the coarse index existed carry the damage field it comes from.
+        if metrics["coarse_asymmetry_index_1"].is_nan() {
+            metrics.insert("coarse_asymmetry_index_1".into(), coarse_index_of(&r));
+        }
         out.push(Row {
             index: job.index,
             id: job.id.clone(),
@@ -100,6 +105,25 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
         });
     }
     out
+}
+
+/// The coarse asymmetry index from a result's stored damage field, lattice and scene (NaN without them).
+fn coarse_index_of(r: &serde_json::Value) -> f64 {
+    let counts: Option<Vec<usize>> = r
+        .pointer("/metrics/lattice_counts")
+        .and_then(|c| c.as_array())
+        .map(|c| c.iter().filter_map(|v| v.as_u64().map(|v| v as usize)).collect());
+    let damage: Option<Vec<f64>> = r
+        .pointer("/metrics/damage_field")
+        .and_then(|d| d.as_array())
+        .map(|d| d.iter().filter_map(|v| v.as_f64()).collect());
+    let number = |pointer: &str| r.pointer(pointer).and_then(|v| v.as_f64());
+    match (counts.as_deref(), damage, number("/scene/projectile/diameter_m"), number("/scene/block/spacing_m")) {
+        (Some(&[nx, ny, nz]), Some(damage), Some(diameter), Some(spacing)) => {
+            crate::metrics::coarse_asymmetry_index([nx, ny, nz], &damage, 0.5 * diameter / spacing)
+        }
+        _ => f64::NAN,
+    }
 }
 
 fn csv_field(text: &str) -> String {

@@ -8,7 +8,9 @@ use crate::scene::{Lattice, Scene};
 use crate::solver::tensor::{dot, sub};
 use crate::solver::{RunSummary, Simulation};
 use serde::Serialize;
-pub use symmetry::{AngularSpectrum, SymmetryIndices, angular_spectrum, indices as symmetry_indices};
+pub use symmetry::{
+    AngularSpectrum, SymmetryIndices, angular_spectrum, coarse_asymmetry_index, indices as symmetry_indices,
+};
 
 /// A particle counts as cracked at this damage (or when deleted).
 pub const CRACKED_DAMAGE: f64 = 0.9;
@@ -58,6 +60,8 @@ pub struct Metrics {
     pub projectile: Option<ProjectileOutcome>,
     pub damage: DamageMeasures,
     pub symmetry: SymmetryIndices,
+    /// The asymmetry index of the damage smoothed over the projectile's radius (`coarse_asymmetry_index`).
+    pub coarse_asymmetry_index: f64,
     pub angular_spectrum: Option<AngularSpectrum>,
     /// The damage field D at the output time, in particle order (see `lattice_counts`).
     pub damage_field: Vec<f64>,
@@ -74,6 +78,11 @@ pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metric
         projectile,
         damage: damage_measures(lattice, &damage, sim),
         symmetry: symmetry_indices(lattice, &damage),
+        coarse_asymmetry_index: coarse_asymmetry_index(
+            lattice.counts,
+            &damage,
+            scene.projectile.map_or(f64::NAN, |p| p.shape.radius / lattice.spacing),
+        ),
         angular_spectrum: scene.projectile.map(|p| angular_spectrum(lattice, &damage, centre, 2.0 * p.shape.radius)),
         damage_field: damage,
         lattice_counts: lattice.counts,

@@ -71,6 +71,47 @@ pub fn indices(lattice: &Lattice, damage: &[f64]) -> SymmetryIndices {
     }
 }
 
+/// The asymmetry index A of the damage at the scale of the crack pattern rather than of the particles:
+/// the damage averaged through the depth and smoothed in the plane by a Gaussian of standard deviation
+/// `sigma_cells` (lattice cells; the projectile's radius in `evaluate`), then A over the plate's group
+/// as in `indices`. Particle-scale noise in a random field breaks the particle-level symmetry at once
+/// and then says nothing about the cracks; this index sees only what is wider than the projectile's
+/// radius. The smoothing is symmetric and zero outside the plate, so it commutes with the group.
+pub fn coarse_asymmetry_index(counts: [usize; 3], damage: &[f64], sigma_cells: f64) -> f64 {
+    let [nx, ny, nz] = counts;
+    if nx * ny * nz != damage.len() || nx == 0 || ny == 0 || !(sigma_cells > 0.0) {
+        return f64::NAN;
+    }
+    let mut map = vec![0.0; nx * ny];
+    for (i, &d) in damage.iter().enumerate() {
+        map[i % (nx * ny)] += d / nz as f64;
+    }
+    let reach = (3.0 * sigma_cells).ceil() as isize;
+    let weights: Vec<f64> = (-reach..=reach).map(|k| (-0.5 * (k as f64 / sigma_cells).powi(2)).exp()).collect();
+    // Separable: along x, then along y.
+    let smooth = |map: &[f64], along_x: bool| -> Vec<f64> {
+        let mut out = vec![0.0; nx * ny];
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let (at, len) = if along_x { (ix, nx) } else { (iy, ny) };
+                let mut sum = 0.0;
+                for (w, k) in weights.iter().zip(-reach..=reach) {
+                    let c = at as isize + k;
+                    if (0..len as isize).contains(&c) {
+                        let (jx, jy) = if along_x { (c as usize, iy) } else { (ix, c as usize) };
+                        sum += w * map[jx + nx * jy];
+                    }
+                }
+                out[ix + nx * iy] = sum;
+            }
+        }
+        out
+    };
+    let smoothed = smooth(&smooth(&map, true), false);
+    let plane = crate::scene::Lattice { origin: [0.0; 3], counts: [nx, ny, 1], spacing: 1.0 };
+    indices(&plane, &smoothed).asymmetry_index
+}
+
 /// Bins of the angular damage profile.
 pub const ANGULAR_BINS: usize = 72;
 

@@ -107,3 +107,48 @@ fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_dam
     // summation order keeps the round-off asymmetry far below any physical one (1e-6).
     assert!(m.symmetry.asymmetry_index < 1e-6, "{:?}", m.symmetry);
 }
+
+#[test]
+fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
+    // A 60 x 60 x 3 plate with a D4-symmetric damage ring (radius 12 cells), then the same ring with
+    // independent particle-scale noise (each value times 1 +- 0.5), then the clean ring shifted by
+    // 3 cells. Smoothing over 2.5 cells (the paper target's projectile radius in its 5 mm cells)
+    // averages ~80 particles, so the noise's share falls ~9-fold; the shift is wider than the kernel
+    // and stays.
+    let (n, nz) = (60, 3);
+    let ring = |shift: f64, i: usize| {
+        let (x, y) = ((i % n) as f64 - 29.5 - shift, ((i / n) % n) as f64 - 29.5);
+        (-((x * x + y * y).sqrt() - 12.0).powi(2) / 8.0).exp()
+    };
+    let counts = [n, n, nz];
+    let clean: Vec<f64> = (0..n * n * nz).map(|i| ring(0.0, i)).collect();
+    let mut state: u64 = 12345;
+    let noisy: Vec<f64> = clean
+        .iter()
+        .map(|d| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            d * (1.0 + ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5))
+        })
+        .collect();
+    let shifted: Vec<f64> = (0..n * n * nz).map(|i| ring(3.0, i)).collect();
+    let lattice = square(n, nz);
+    let fine = |d: &[f64]| metrics::symmetry_indices(&lattice, d).asymmetry_index;
+    let coarse = |d: &[f64]| metrics::coarse_asymmetry_index(counts, d, 2.5);
+    println!(
+        "fine / coarse A: clean {:.2e} / {:.2e}, noisy {:.3} / {:.4}, shifted {:.3} / {:.3}",
+        fine(&clean),
+        coarse(&clean),
+        fine(&noisy),
+        coarse(&noisy),
+        fine(&shifted),
+        coarse(&shifted)
+    );
+    // Symmetric: zero to round-off (sums of ~1e4 terms of order 1).
+    assert!(fine(&clean) < 1e-12 && coarse(&clean) < 1e-12);
+    // Noise: large at the particle level, at least 5 times smaller once smoothed (expected ~9).
+    assert!(fine(&noisy) > 0.05 && coarse(&noisy) < fine(&noisy) / 5.0);
+    // A real shift of the pattern keeps most of its asymmetry after smoothing.
+    assert!(coarse(&shifted) > 0.5 * fine(&shifted) && coarse(&shifted) > 10.0 * coarse(&noisy));
+    // Bad input gives NaN, not a panic.
+    assert!(metrics::coarse_asymmetry_index([n, n, 2], &clean, 2.5).is_nan());
+}
