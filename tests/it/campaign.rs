@@ -1,21 +1,10 @@
 //! Campaigns end to end: the plan's expansion and stable ids, bad campaign files, kill and resume,
 //! thread-count independence, and a failed job that leaves the others standing.
 
-use crate::support::repo_path;
+use crate::support::{heterosph, repo_path, temp_dir};
 use heterosph::campaign::{Campaign, plan};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn heterosph() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_heterosph"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("heterosph-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A quick campaign on the coarse paper target (10 mm, 50 us): about a second a job.
 fn quick_campaign(dir: &Path, name: &str, extra: &str) -> PathBuf {

@@ -2,7 +2,7 @@
 //! their binary arrays decoded and checked against the run's own result; the projectile mesh is a
 //! closed surface of the projectile's volume; the stress measures on known states.
 
-use crate::support::repo_path;
+use crate::support::{heterosph, repo_path, temp_dir};
 use base64::Engine;
 use heterosph::export::vtk;
 use heterosph::solver::tensor::Mat3;
@@ -11,17 +11,6 @@ use quick_xml::events::Event;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn heterosph() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_heterosph"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("heterosph-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The paper target on the 10 mm lattice (45 x 45 x 5 particles) for `end_time_s`: about 20 steps
 /// a microsecond of a second of wall time.
