@@ -79,7 +79,7 @@ pub fn indices(lattice: &Lattice, damage: &[f64]) -> SymmetryIndices {
 /// radius. The smoothing is symmetric and zero outside the plate, so it commutes with the group.
 pub fn coarse_asymmetry_index(counts: [usize; 3], damage: &[f64], sigma_cells: f64) -> f64 {
     let [nx, ny, nz] = counts;
-    if nx * ny * nz != damage.len() || nx == 0 || ny == 0 || !(sigma_cells > 0.0) {
+    if nx * ny * nz != damage.len() || nx == 0 || ny == 0 || !sigma_cells.is_finite() || sigma_cells <= 0.0 {
         return f64::NAN;
     }
     let mut map = vec![0.0; nx * ny];
