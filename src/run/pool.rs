@@ -142,6 +142,11 @@ pub fn run_jobs(
             };
             let (run_status, run_reason) = (status, reason);
             let mut reports = Vec::with_capacity(group.len());
+            // The same files for every job of the group: built once.
+            let files: Vec<(&str, Vec<u8>)> = summary
+                .map(|s| ("history.csv", crate::export::history::history_csv(s).into_bytes()))
+                .into_iter()
+                .collect();
             for (k, &job) in group.iter().enumerate() {
                 let (status, reason) = (run_status, run_reason.clone());
                 let (result_of, wall_time_s) =
@@ -165,10 +170,6 @@ pub fn run_jobs(
                     metrics,
                     scene: &job.scene,
                 };
-                let mut files = Vec::new();
-                if let Some(s) = summary {
-                    files.push(("history.csv", crate::export::history::history_csv(s).into_bytes()));
-                }
                 let committed = serde_json::to_vec_pretty(&result)
                     .map_err(|e| e.to_string())
                     .and_then(|json| store.commit(job, &files, &json).map_err(|e| format!("{e:#}")));
