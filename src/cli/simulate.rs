@@ -120,7 +120,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         );
     }
     Ok(match summary.stop_reason {
-        StopReason::EndTime | StopReason::ProjectileExited => Outcome::Ok,
+        StopReason::EndTime | StopReason::ProjectileExited | StopReason::ProjectileStopped => Outcome::Ok,
         StopReason::Diverged(_) | StopReason::Interrupted | StopReason::Deadline => Outcome::Failed,
     })
 }

@@ -1,7 +1,7 @@
 //! The scene file as written (TOML, unknown keys rejected, units in the key names). Only the shape
 //! of the file: `scene::Scene::try_from` validates it once.
 
-use crate::solver::KernelKind;
+use crate::solver::{KernelKind, StopRule};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -135,6 +135,10 @@ pub struct NumericsFile {
     pub end_time_s: f64,
     /// History sampling interval (s, default end_time_s / 100).
     pub output_interval_s: Option<f64>,
+    /// When the run may stop early: "damage_settled" (default; the damage field is final) or
+    /// "residual_velocity" (the projectile's fate is known).
+    #[serde(default)]
+    pub stop: StopRule,
 }
 
 fn default_kappa() -> f64 {

@@ -380,5 +380,6 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
         dt_safety: n.dt_safety,
         end_time: n.end_time_s,
         output_interval,
+        stop: n.stop,
     })
 }

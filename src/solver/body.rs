@@ -5,6 +5,7 @@ use super::kernel::KernelKind;
 use super::material::Material;
 use super::projectile::{ContactLaw, Projectile};
 use super::tensor::Vec3;
+use serde::{Deserialize, Serialize};
 
 /// The particles of one deformable body, in the reference configuration.
 ///
@@ -59,6 +60,22 @@ pub struct Numerics {
     pub end_time: f64,
     /// Interval between history samples (s).
     pub output_interval: f64,
+    /// When a run may stop before its end time.
+    pub stop: StopRule,
+}
+
+/// When a run has answered its question and may stop before the end time (checked at every history
+/// sample, over the last `SETTLING_SAMPLES` samples).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StopRule {
+    /// The projectile has left (beyond the rear or moving back), is out of contact, and the summed
+    /// damage no longer changes: the damage field is final.
+    #[default]
+    DamageSettled,
+    /// The residual velocity is known: the projectile left and its velocity no longer changes, or it
+    /// stopped moving forward in the target (embedded or rebounding). The damage may still grow.
+    ResidualVelocity,
 }
 
 /// Everything one simulation needs.

@@ -3,7 +3,7 @@
 //! parallel loop gathers into particle i and writes only i, and every reduction that feeds the
 //! physics is exact (max) or sequential, so results do not depend on the thread count.
 
-use super::body::{Constraint, Numerics, Setup};
+use super::body::{Constraint, Numerics, Setup, StopRule};
 use super::energy::EnergyLedger;
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
@@ -23,6 +23,11 @@ pub const BOND_DELETION_DAMAGE: f64 = 0.99;
 /// A particle faster than this multiple of (c_p + the fastest initial or prescribed speed) means the
 /// run has diverged: no physical process here accelerates matter that far.
 pub const SPEED_BOUND_FACTOR: f64 = 3.0;
+
+/// A particle whose damage reaches this is deleted (LAMMPS SMD's failed particle): all its bonds then
+/// carry at most 1 - D of their weight, the gradient correction renormalises that away, and its own
+/// stress would act on its neighbours in full while theirs reaches it scaled by 1 - D.
+pub const PARTICLE_FAILURE_DAMAGE: f64 = 0.99;
 
 /// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
 pub const DET_F_MIN: f64 = 0.2;
@@ -47,9 +52,13 @@ pub enum SetupError {
 pub enum StopReason {
     /// Reached the scene's end time.
     EndTime,
-    /// The projectile left the block, its contact force stayed zero and the damage stopped
-    /// changing over the settling window.
+    /// The projectile left the block and stayed out of contact over the settling window; under
+    /// `StopRule::DamageSettled` the damage also stopped changing, under `ResidualVelocity` the
+    /// projectile's velocity did.
     ProjectileExited,
+    /// `StopRule::ResidualVelocity`: the projectile stopped moving forward inside the target
+    /// (embedded or rebounding), so it does not perforate.
+    ProjectileStopped,
     /// The caller asked the run to stop (a signal); the state is incomplete.
     Interrupted,
     /// The run's wall-clock deadline passed; the state is incomplete.
@@ -450,6 +459,10 @@ impl Simulation {
                 }
             }
         }
+        // Bonds first: F, the stress and P B of pass 1 and the forces of pass 2 must use the same bond
+        // weights, or the booked stress power and the forces' work differ by P ds/dt every step (a
+        // first-order energy error that reached 30 % of E0 where crushed particles lose their bonds).
+        self.update_bonds();
         self.compute_stress(dt);
         if let Some(i) = self.det_f.iter().position(|d| d.is_nan()) {
             return Err(format!("non-finite state at particle {i}, t = {:.6e} s", self.time + dt));
@@ -466,8 +479,11 @@ impl Simulation {
                 self.speed_bound
             ));
         }
-        self.delete_unphysical_particles();
-        self.update_bonds();
+        // A particle deleted here leaves at once: its bonds go before the forces, whose pairs would
+        // otherwise still see its out-of-bounds F in the hourglass and viscous terms.
+        if self.delete_unphysical_particles() {
+            self.update_bonds();
+        }
         self.compute_forces(dt);
         if let Some(p) = &mut self.projectile {
             // Newton's third law, summed in particle order so that the sum is reproducible.
@@ -515,21 +531,31 @@ impl Simulation {
     }
 
     /// Deletes the particles whose det F left [DET_F_MIN, DET_F_MAX] (LAMMPS SMD's rule): they keep
-    /// their mass and momentum and fly free; their bonds go in the next bond update.
-    fn delete_unphysical_particles(&mut self) {
+    /// their mass and momentum and fly free; their bonds go in the next bond update. True if any was.
+    fn delete_unphysical_particles(&mut self) -> bool {
+        let mut deleted = false;
         for (i, d) in self.det_f.iter().enumerate() {
             if self.active[i] && !(DET_F_MIN..=DET_F_MAX).contains(d) {
                 self.active[i] = false;
                 self.pk1_corrected[i] = Mat3::ZERO;
+                deleted = true;
             }
         }
+        deleted
     }
 
     /// Bonds follow the damage: s_ij = 1 - max(D_i, D_j), deleted (0) once the degradation reaches
     /// BOND_DELETION_DAMAGE with the pair in tension, or when either particle is deleted. Only rows
     /// touched by a change are visited; the shape inverses of rows that changed are rebuilt, and a
-    /// particle whose remaining bonds no longer span space is deleted.
+    /// particle whose remaining bonds no longer span space is deleted, as is one whose damage reached
+    /// PARTICLE_FAILURE_DAMAGE.
     fn update_bonds(&mut self) {
+        for (i, point) in self.material_point.iter().enumerate() {
+            if self.active[i] && point.damage() >= PARTICLE_FAILURE_DAMAGE {
+                self.active[i] = false;
+                self.pk1_corrected[i] = Mat3::ZERO;
+            }
+        }
         let (points, active) = (&self.material_point, &self.active);
         let damage_of = |k: usize| if active[k] { points[k].damage() } else { 1.0 };
         (&mut self.changed, &mut self.bonded_damage).into_par_iter().enumerate().for_each(|(k, (changed, bonded))| {
@@ -712,24 +738,37 @@ impl Simulation {
         self.damage().sum()
     }
 
-    /// True when the last SETTLING_SAMPLES samples show the projectile out of contact and moving
-    /// away (beyond the rear or back from the front) and the summed damage unchanged.
-    fn projectile_has_left(&self, history: &[HistorySample], damage: &[f64]) -> bool {
-        let Some(p) = &self.projectile else {
-            return false;
-        };
+    /// Whether the run has answered its question under the scene's stop rule, judged on the last
+    /// SETTLING_SAMPLES samples: the projectile out of contact and moving away (beyond the rear or
+    /// back from the front) with the summed damage unchanged (`DamageSettled`) or with its velocity
+    /// unchanged (`ResidualVelocity`, which also stops once the projectile no longer moves forward).
+    fn early_stop(&self, history: &[HistorySample], damage: &[f64]) -> Option<StopReason> {
+        let p = self.projectile.as_ref()?;
+        let axial = dot(p.body.velocity, p.body.axis);
+        if self.numerics.stop == StopRule::ResidualVelocity && axial <= 0.0 {
+            return Some(StopReason::ProjectileStopped);
+        }
         if history.len() <= SETTLING_SAMPLES {
-            return false;
+            return None;
         }
         let recent = &history[history.len() - SETTLING_SAMPLES..];
         let free = recent.iter().all(|s| s.projectile.is_some_and(|q| q.contact_force_n == [0.0; 3]));
         let lowest = self.reference_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
-        let axial = dot(p.body.velocity, p.body.axis);
         let beyond_rear = p.body.tip[2] < lowest && axial > 0.0;
-        // Settled: the summed damage grew by less than 1e-6 of itself over the window.
-        let window = &damage[damage.len() - SETTLING_SAMPLES..];
-        let settled = window[window.len() - 1] - window[0] <= 1e-6 * window[window.len() - 1];
-        free && (beyond_rear || axial < 0.0) && settled
+        let settled = match self.numerics.stop {
+            // The summed damage grew by less than 1e-6 of itself over the window.
+            StopRule::DamageSettled => {
+                let window = &damage[damage.len() - SETTLING_SAMPLES..];
+                window[window.len() - 1] - window[0] <= 1e-6 * window[window.len() - 1]
+            }
+            // Nothing but contact acts on the projectile, so a free flight keeps its velocity to
+            // the bit; a touch between two samples shows as a change.
+            StopRule::ResidualVelocity => {
+                let velocity = |s: &HistorySample| s.projectile.map(|q| q.velocity_m_s);
+                velocity(&recent[0]).is_some() && recent.iter().all(|s| velocity(s) == velocity(&recent[0]))
+            }
+        };
+        (free && (beyond_rear || axial < 0.0) && settled).then_some(StopReason::ProjectileExited)
     }
 
     pub fn sample(&self) -> HistorySample {
@@ -795,8 +834,8 @@ impl Simulation {
                     next_output += interval;
                 }
                 damage_history.push(self.total_damage());
-                if self.projectile_has_left(&history, &damage_history) {
-                    stop_reason = StopReason::ProjectileExited;
+                if let Some(reason) = self.early_stop(&history, &damage_history) {
+                    stop_reason = reason;
                     break;
                 }
                 let error = sample.energy.relative_error();

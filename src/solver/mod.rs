@@ -22,7 +22,7 @@ pub mod projectile;
 pub mod reference;
 pub mod tensor;
 
-pub use body::{Body, Constraint, Numerics, Setup};
+pub use body::{Body, Constraint, Numerics, Setup, StopRule};
 pub use concrete::Concrete;
 pub use energy::EnergyLedger;
 pub use integrator::{RunSummary, SetupError, Simulation, StopReason};

@@ -188,28 +188,22 @@ fn flat_nosed_projectile() {
 /// omega * overlap of the spring (omega = sqrt(K / rho) / dx = 2.5e5 rad/s). An elastic bounce off the
 /// nose from its speed at deletion (449 m/s, the nose at 487 m/s) would give 2 V - u = 525 m/s. Energy
 /// is booked (contact term), but the speed is not physical: the contact releases its whole overlap
-/// into a particle that has just lost its stiffness.
+/// into a particle that has just lost its stiffness. After the bond-order mend (see weak concrete):
+/// 1022 m/s, the same mechanism.
 #[test]
-#[ignore = "solver: a particle deleted while deep in the penalty contact is flung off at 1009 m/s > 2 v0 (flat nose, 10 mm)"]
+#[ignore = "solver: a particle deleted while deep in the penalty contact is flung off at 1022 m/s > 2 v0 (flat nose, 10 mm)"]
 fn flat_nosed_projectile_throws_no_particle_faster_than_the_bound() {
     impact_case("flat-nose", 5, END_500, &[]);
 }
 
+/// Filed 2026-12-12 with an 11.8 % energy error (gate 2 %): the fully damaged particles under the nose
+/// were driven up the HJC dense branch (mu 0.17 -> 0.43, p 0.6 -> 11.6 GPa) and booked ~930 J each.
+/// The cause was the solver's, not the EOS's: pass 1 (F, stress, P B) used the bond weights of the
+/// step before, pass 2 the updated ones, so the internal energy and the force work differed by
+/// P (ds/dt) each step (first order in dt); and a particle at D -> 1 kept its whole stress through the
+/// gradient correction. Both mended (bonds before pass 1; a particle at D >= 0.99 fails): 3.7e-5 of E0.
 #[test]
 fn weak_concrete_20_mpa() {
-    impact_case("weak-concrete-20mpa", 5, END_500, &["energy"]);
-}
-
-/// Measured 2026-12-12: the energy balance error reaches 11.8 % of E0 (gate 2 %; the paper's concrete
-/// on the same 10 mm scene: 0.55 %). It comes in two bursts, at 23-28 us and 64-69 us, each when the
-/// four particles under the nose (fully damaged: D = 1, D_t = 1, D_c = 0.8) are driven into the HJC
-/// dense branch: mu 0.17 -> 0.43 and p 0.6 -> 11.6 GPa over 6 steps, their booked internal energy rising
-/// to ~930 J each, while the kinetic energy of the block and projectile pays only ~0.2 kJ of the 3.7 kJ.
-/// They are then deleted, keeping the energy in the ledger as internal. The run ends at its end time
-/// with no divergence reported (the solver's own gate is 50 %).
-#[test]
-#[ignore = "solver: 11.8 % energy error (gate 2 %) from fully damaged particles driven up the HJC dense branch to 11.6 GPa (weak concrete, 10 mm)"]
-fn weak_concrete_20_mpa_closes_its_energy_balance() {
     impact_case("weak-concrete-20mpa", 5, END_500, &[]);
 }
 
