@@ -10,6 +10,7 @@ mod simulate;
 mod slurm;
 mod status;
 mod submit;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -41,6 +42,8 @@ enum Command {
     Slurm(slurm::Args),
     /// Pictures and report.md of a results directory, in DIR/report/.
     Report(report::Args),
+    /// Residual velocities of a campaign against a perforation experiment, into a Markdown file.
+    Validate(validate::Args),
 }
 
 /// What a command ended with.
@@ -61,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Export(args) => export::run(args),
         Command::Slurm(args) => slurm::run(args),
         Command::Report(args) => report::run(args),
+        Command::Validate(args) => validate::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

@@ -9,4 +9,5 @@ pub mod parquet;
 pub mod plot;
 pub mod report;
 pub mod summary;
+pub mod validation;
 pub mod vtk;

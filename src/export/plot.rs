@@ -371,3 +371,76 @@ where
         .map_err(|e| anyhow!("colour bar: {e}"))?;
     Ok(())
 }
+
+/// How an x-y series is drawn.
+#[derive(Clone, Copy, Debug)]
+pub enum Mark {
+    /// Filled circles of this radius (pixels).
+    Dots(u32),
+    /// Filled squares of this half-width (pixels).
+    Squares(i32),
+    /// A line of this width (pixels).
+    Line(u32),
+}
+
+/// One named series of points.
+pub struct XySeries {
+    pub label: String,
+    pub colour: RGBColor,
+    pub mark: Mark,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Several series on one pair of axes with a legend; the axes start at zero (velocities).
+pub fn xy_chart(path: &Path, size: (u32, u32), title: &str, axes: (&str, &str), series: &[XySeries]) -> Result<()> {
+    let root = canvas(path, size)?;
+    let points = || series.iter().flat_map(|s| s.points.iter());
+    let x1 = range(points().map(|p| p.0), 1.0).1 * 1.05;
+    let y1 = range(points().map(|p| p.1), 1.0).1 * 1.08;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..x1, 0.0..y1)
+        .map_err(drawing)?;
+    chart
+        .configure_mesh()
+        .x_desc(axes.0)
+        .y_desc(axes.1)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(drawing)?;
+    for s in series {
+        let colour = s.colour;
+        let pts = s.points.iter().copied();
+        match s.mark {
+            Mark::Dots(r) => chart
+                .draw_series(pts.map(|p| Circle::new(p, r, colour.filled())))
+                .map_err(drawing)?
+                .label(&s.label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), r, colour.filled())),
+            Mark::Squares(h) => chart
+                .draw_series(pts.map(|p| EmptyElement::at(p) + Rectangle::new([(-h, -h), (h, h)], colour.filled())))
+                .map_err(drawing)?
+                .label(&s.label)
+                .legend(move |(x, y)| Rectangle::new([(x + 10 - h, y - h), (x + 10 + h, y + h)], colour.filled())),
+            Mark::Line(w) => chart
+                .draw_series(LineSeries::new(pts, colour.stroke_width(w)))
+                .map_err(drawing)?
+                .label(&s.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(w))),
+        };
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(drawing)?;
+    root.present().map_err(drawing)
+}

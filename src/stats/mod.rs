@@ -4,6 +4,8 @@
 //! against the homogeneous baseline of the same point by Mann-Whitney U and two-sample
 //! Kolmogorov-Smirnov p-values. Pure functions; no I/O.
 
+pub mod ballistic;
+
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use statrs::stats_tests::Alternative;

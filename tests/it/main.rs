@@ -18,5 +18,7 @@ mod shard;
 mod slurm;
 mod stability;
 mod stats;
+mod stop_rule;
 mod support;
+mod validate;
 mod vtk;

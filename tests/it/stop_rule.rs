@@ -48,25 +48,26 @@ fn residual_velocity_rule_stops_once_the_projectile_flies_free_with_the_full_run
 
 #[test]
 fn residual_velocity_rule_stops_a_projectile_that_turns_back() {
-    // The Hertz sphere bounces off its elastic block: the rule stops the run at the first sample
-    // with the sphere moving back, without waiting for it to fly free.
-    let text = std::fs::read_to_string(repo_path("campaigns/scenes/hertz-sphere.toml")).unwrap();
-    let run = |stop: &str| {
-        let text = text.replace("[numerics]", &format!("[numerics]\nstop = \"{stop}\""));
-        let scene = Scene::parse(&text, std::path::Path::new("hertz-sphere.toml")).unwrap();
-        let mut sim = Simulation::new(scene.setup()).unwrap();
-        let summary = sim.run();
-        let p = metrics::evaluate(&scene, &sim, &summary).projectile.unwrap();
-        (summary, p)
-    };
-    let (early, p) = run("residual_velocity");
-    let (full, _) = run("damage_settled");
+    // The Hertz sphere on its elastic block, at 2.5 mm (3072 particles): it turns back at about half
+    // the contact time and leaves at the end of it. The rule stops the run at the first sample with
+    // the sphere moving back, while it still presses on the block.
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/hertz-sphere.toml"))
+        .unwrap()
+        .replace("spacing_m = 0.001", "spacing_m = 0.0025")
+        .replace("[numerics]", "[numerics]\nstop = \"residual_velocity\"");
+    let scene = Scene::parse(&text, std::path::Path::new("hertz-sphere.toml")).unwrap();
+    let mut sim = Simulation::new(scene.setup()).unwrap();
+    let summary = sim.run();
+    let p = metrics::evaluate(&scene, &sim, &summary).projectile.unwrap();
+    let last = summary.history.last().unwrap().projectile.unwrap();
     println!(
-        "stop rule, Hertz sphere: {:?} after {} steps, {:?} after {}",
-        early.stop_reason, early.steps, full.stop_reason, full.steps
+        "stop rule, Hertz sphere: {:?} at {:.1} us, axial velocity {:.2} m/s, contact force {:.3e} N",
+        summary.stop_reason,
+        summary.simulated_time_s * 1e6,
+        -last.velocity_m_s[2],
+        last.contact_force_n[2]
     );
-    assert_eq!(early.stop_reason, StopReason::ProjectileStopped);
-    assert_eq!(full.stop_reason, StopReason::ProjectileExited);
-    assert!(early.steps < full.steps);
+    assert_eq!(summary.stop_reason, StopReason::ProjectileStopped);
+    assert!(-last.velocity_m_s[2] <= 0.0 && last.contact_force_n[2] > 0.0, "{last:?}");
     assert!(!p.perforated && p.residual_velocity_m_s == 0.0, "{p:?}");
 }
