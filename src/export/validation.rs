@@ -218,7 +218,7 @@ pub fn write_validation(
     // Recht-Ipson fits: the experiment, the homogeneous series, each heterogeneous field pooled and
     // per seed (the seeds' spread of the limit is the scatter heterogeneity gives it).
     md += "\nRecht-Ipson fits, V_r = a (V_s^p - V_bl^p)^(1/p), least squares over every point (stopped ones \
-           as V_r = 0; p = 2 where fewer than three points perforate):\n\n";
+           as V_r = 0; p = 2 where fewer than three distinct striking velocities perforate; over the velocities committed so far):\n\n";
     md += "| series | V_bl (m/s) | a | p | rms (m/s) | bracket: highest stop – lowest perforation (m/s) |\n";
     md += "|---|---|---|---|---|---|\n";
     let exp_fit = ballistic::fit(&experiment);

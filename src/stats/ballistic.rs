@@ -49,8 +49,8 @@ fn best_a(points: &[(f64, f64)], limit: f64, p: f64) -> (f64, f64) {
 /// Range of the exponent searched; p = 2 is Recht-Ipson's own.
 const P_RANGE: (f64, f64) = (1.0, 10.0);
 
-/// Fits a, p and V_bl, or a and V_bl with p = 2 where fewer than three points perforate (three
-/// parameters need three residual velocities). Points are (striking, residual) in m/s, residual 0
+/// Fits a, p and V_bl, or a and V_bl with p = 2 where the rod perforates at fewer than three distinct
+/// striking velocities (three parameters need three). Points are (striking, residual) in m/s, residual 0
 /// for a rod that stopped. The limit is searched in [0, slowest perforating strike]; a coarse grid
 /// over (V_bl, p), then four refinements each narrowing the box around the best cell by 10, pins
 /// the optimum to well below 1e-3 m/s on smooth data.
@@ -60,9 +60,16 @@ pub fn fit(points: &[(f64, f64)]) -> Result<RechtIpson, String> {
     {
         return Err(format!("point ({vs}, {vr}) m/s: striking velocity must be positive and residual velocity >= 0"));
     }
-    let perforating: Vec<f64> = points.iter().filter(|p| p.1 > 0.0).map(|p| p.0).collect();
+    // Distinct striking velocities: repeated shots at one velocity (seeds) pin the curve at one point only.
+    let mut perforating: Vec<f64> = points.iter().filter(|p| p.1 > 0.0).map(|p| p.0).collect();
+    perforating.sort_by(f64::total_cmp);
+    perforating.dedup();
     if perforating.len() < 2 {
-        return Err(format!("{} perforating point(s): the fit needs at least 2", perforating.len()));
+        return Err(format!(
+            "{} perforating striking velocit{}: the fit needs at least 2",
+            perforating.len(),
+            if perforating.len() == 1 { "y" } else { "ies" }
+        ));
     }
     let lowest_perforation = perforating.iter().copied().fold(f64::INFINITY, f64::min);
     let highest_stop = points.iter().filter(|p| p.1 == 0.0).map(|p| p.0).fold(f64::NAN, f64::max);
@@ -158,6 +165,15 @@ mod tests {
     #[test]
     fn refuses_what_it_cannot_fit() {
         assert!(fit(&[(300.0, 0.0), (400.0, 10.0)]).unwrap_err().contains("at least 2"));
+        // Seeds repeated at one velocity are one velocity.
+        assert!(
+            fit(&[(400.0, 10.0), (400.0, 12.0), (400.0, 11.0)])
+                .unwrap_err()
+                .contains("1 perforating striking velocity")
+        );
+        // Two velocities with many seeds: p is not free.
+        let seeds = [(434.0, 320.0), (434.0, 325.0), (434.0, 330.0), (1058.0, 860.0), (1058.0, 870.0)];
+        assert_eq!(fit(&seeds).unwrap().p, 2.0);
         assert!(fit(&[(300.0, -1.0), (400.0, 10.0), (500.0, 20.0)]).unwrap_err().contains("residual velocity >= 0"));
         assert!(fit(&[(f64::NAN, 0.0), (400.0, 10.0), (500.0, 20.0)]).is_err());
     }

@@ -57,7 +57,7 @@ fn validate_writes_the_comparison_between_its_markers() {
     }
     // The 40 m/s rod stops in every run, the 500 m/s rod perforates in every run.
     assert!(text.contains("| 2 of 2 |") && text.contains("| 0 of 2 |"), "{text}");
-    assert!(text.contains("| experiment | no fit: 1 perforating point(s)"), "{text}");
+    assert!(text.contains("| experiment | no fit: 1 perforating striking velocity"), "{text}");
     assert!(text.contains("Convergence"), "{text}");
     let file = std::fs::File::open(dir.join("v.png")).unwrap();
     let info = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap().info().clone();
