@@ -96,6 +96,15 @@ fn homogeneous_points(series: &Series) -> Vec<(f64, f64)> {
         .unwrap_or_default()
 }
 
+/// Mean, sample standard deviation (NaN for one value), smallest and largest of non-empty `v`.
+fn spread(v: &[f64]) -> (f64, f64, f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let std =
+        if v.len() > 1 { (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { f64::NAN };
+    (mean, std, v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+}
+
 /// A number with `digits` decimals, or "–" for NaN.
 fn fixed(v: f64, digits: usize) -> String {
     if v.is_finite() { format!("{v:.digits$}") } else { "–".into() }
@@ -107,7 +116,7 @@ fn fit_line(name: &str, fit: &Result<RechtIpson, String>) -> String {
             "| {name} | {} | {} | {} | {} | {} – {} |\n",
             fixed(f.ballistic_limit_m_s, 1),
             fixed(f.a, 3),
-            fixed(f.p, 2),
+            fixed(f.p, 2) + if f.p_at_bound { " (at its search bound: not pinned by the data)" } else { "" },
             fixed(f.rms_m_s, 1),
             fixed(f.highest_stop_m_s, 0),
             fixed(f.lowest_perforation_m_s, 0)
@@ -189,14 +198,7 @@ pub fn write_validation(
             match by_speed.get(&vs.to_bits()) {
                 Some(rows) => {
                     let v: Vec<f64> = rows.iter().map(residual).collect();
-                    let n = v.len() as f64;
-                    let mean = v.iter().sum::<f64>() / n;
-                    let std = if v.len() > 1 {
-                        (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-                    } else {
-                        f64::NAN
-                    };
-                    let (lo, hi) = plot::range(v.iter().copied(), 0.0);
+                    let (mean, std, lo, hi) = spread(&v);
                     let _ = write!(
                         md,
                         " {} | {} ± {} | {} – {} | {} of {} |",
@@ -240,16 +242,18 @@ pub fn write_validation(
                 per_seed.entry(r.replicate).or_default().push((f64::from_bits(bits), residual(r)));
             }
         }
-        let limits: Vec<f64> =
-            per_seed.values().filter_map(|p| ballistic::fit(p).ok()).map(|f| f.ballistic_limit_m_s).collect();
+        // Only seeds run at every velocity of the field: a seed missing some would be fitted to others.
+        let limits: Vec<f64> = per_seed
+            .values()
+            .filter(|p| p.len() == by_speed.len())
+            .filter_map(|p| ballistic::fit(p).ok())
+            .map(|f| f.ballistic_limit_m_s)
+            .collect();
         if limits.len() > 1 {
-            let n = limits.len() as f64;
-            let mean = limits.iter().sum::<f64>() / n;
-            let std = (limits.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            let (lo, hi) = plot::range(limits.iter().copied(), 0.0);
+            let (mean, std, lo, hi) = spread(&limits);
             let _ = writeln!(
                 md,
-                "| {field}, per seed ({} seeds with a fit) | {} ± {} (min {} – max {}) | | | | |",
+                "| {field}, per seed ({} seeds run at every velocity) | {} ± {} (min {} – max {}) | | | | |",
                 limits.len(),
                 fixed(mean, 1),
                 fixed(std, 1),

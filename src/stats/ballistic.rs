@@ -18,6 +18,8 @@ pub struct RechtIpson {
     /// (m/s; NaN where the data have none).
     pub highest_stop_m_s: f64,
     pub lowest_perforation_m_s: f64,
+    /// p ended on an end of its search range: the data do not pin it (e.g. no point near the limit).
+    pub p_at_bound: bool,
 }
 
 impl RechtIpson {
@@ -103,6 +105,7 @@ pub fn fit(points: &[(f64, f64)]) -> Result<RechtIpson, String> {
         rms_m_s: (sse / points.len() as f64).sqrt(),
         highest_stop_m_s: highest_stop,
         lowest_perforation_m_s: lowest_perforation,
+        p_at_bound: free_p && (p <= P_RANGE.0 || p >= P_RANGE.1),
     })
 }
 
@@ -119,6 +122,7 @@ mod tests {
             rms_m_s: 0.0,
             highest_stop_m_s: f64::NAN,
             lowest_perforation_m_s: f64::NAN,
+            p_at_bound: false,
         };
         let points: Vec<(f64, f64)> =
             [300.0, 360.0, 400.0, 500.0, 700.0, 1000.0].iter().map(|&v| (v, truth.residual_velocity(v))).collect();
@@ -127,7 +131,7 @@ mod tests {
         // on V_bl; 1e-2 m/s and 1e-3 on a and p leave room for the valley's tilt.
         assert!((f.ballistic_limit_m_s - 320.0).abs() < 1e-2, "{f:?}");
         assert!((f.p - 2.5).abs() < 1e-3 && (f.a - 0.9).abs() < 1e-3, "{f:?}");
-        assert!(f.rms_m_s < 1e-2, "{f:?}");
+        assert!(f.rms_m_s < 1e-2 && !f.p_at_bound, "{f:?}");
         assert_eq!((f.highest_stop_m_s, f.lowest_perforation_m_s), (300.0, 360.0));
     }
 
