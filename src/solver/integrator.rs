@@ -480,9 +480,10 @@ impl Simulation {
             ));
         }
         // A particle deleted here leaves at once: its bonds go before the forces, whose pairs would
-        // otherwise still see its out-of-bounds F in the hourglass and viscous terms.
+        // otherwise still see its out-of-bounds F in the hourglass and viscous terms. Only its bonds:
+        // re-weighting the others by this step's damage would bring back the lag mended above.
         if self.delete_unphysical_particles() {
-            self.update_bonds();
+            self.detach_deleted();
         }
         self.compute_forces(dt);
         if let Some(p) = &mut self.projectile {
@@ -594,11 +595,34 @@ impl Simulation {
                 }
             },
         );
+        self.rebuild_shape_inverses();
+    }
+
+    /// Removes the bonds of particles deleted since the last bond update and no other: the remaining
+    /// weights stay those pass 1 used.
+    fn detach_deleted(&mut self) {
+        let active = &self.active;
+        let pairs = &self.pairs;
+        (&mut self.bonds, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (row, row_changed))| {
+            *row_changed = false;
+            for (bond, p) in row.iter_mut().zip(pairs.of(i)) {
+                if *bond != 0.0 && !(active[i] && active[p.j as usize]) {
+                    *bond = 0.0;
+                    *row_changed = true;
+                }
+            }
+        });
+        self.rebuild_shape_inverses();
+    }
+
+    /// Rebuilds the shape inverses of the rows flagged in `row_changed` and deletes a particle whose
+    /// remaining bonds no longer span space.
+    fn rebuild_shape_inverses(&mut self) {
         if !self.numerics.gradient_correction {
             return;
         }
         // Rebuild in place; the flag is reused to mark the rows left singular.
-        let (bonds, volume, active) = (&self.bonds, &self.volume, &self.active);
+        let (pairs, bonds, volume, active) = (&self.pairs, &self.bonds, &self.volume, &self.active);
         (&mut self.shape_inverse, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (b, flag))| {
             if !(*flag && active[i]) {
                 *flag = false;
