@@ -73,6 +73,8 @@ pub struct Scene {
     pub initial_velocity: Vec3,
     pub boundaries: Vec<BoundarySet>,
     pub projectile: Option<projectile::ProjectileSpec>,
+    /// Particle-particle contact (`[contact] particles`).
+    pub collision: Option<crate::solver::CollisionLaw>,
     pub heterogeneity: Option<crate::heterogeneity::FieldSpec>,
     pub numerics: Numerics,
     /// The file as read, for the record in result files.
@@ -129,6 +131,7 @@ impl Scene {
         check_boundary_conflicts(&boundaries, &lattice)?;
         let projectile =
             file.projectile.as_ref().map(|p| projectile::validate(p, &file.contact, &lattice)).transpose()?;
+        let collision = projectile::collision_law(&file.contact, &lattice, &material.elastic())?;
         let heterogeneity =
             file.heterogeneity.as_ref().map(|h| heterogeneity::validate(h, lattice.spacing)).transpose()?;
         if let (Some(h), Material::LinearElastic(_)) = (&heterogeneity, &material)
@@ -142,7 +145,18 @@ impl Scene {
         }
         let numerics = validate_numerics(&file.numerics)?;
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
-        Ok(Scene { name, lattice, material, initial_velocity, boundaries, projectile, heterogeneity, numerics, file })
+        Ok(Scene {
+            name,
+            lattice,
+            material,
+            initial_velocity,
+            boundaries,
+            projectile,
+            collision,
+            heterogeneity,
+            numerics,
+            file,
+        })
     }
 
     /// The heterogeneity field of this scene, if it has one.
@@ -183,6 +197,7 @@ impl Scene {
             material: self.material,
             numerics: self.numerics,
             projectile: self.projectile.map(|p| p.build(lattice, &self.material.elastic())),
+            collision: self.collision,
         }
     }
 

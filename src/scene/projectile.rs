@@ -3,7 +3,7 @@
 //! flying in -z when the obliquity is zero.
 
 use super::{Invalid, Lattice, invalid};
-use crate::solver::{ContactLaw, LinearElastic, Nose, Projectile, ProjectileShape};
+use crate::solver::{CollisionLaw, ContactLaw, LinearElastic, Nose, Projectile, ProjectileShape};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -46,16 +46,55 @@ pub struct ContactFile {
     /// Coulomb friction coefficient between projectile and particles (default 0).
     #[serde(default)]
     pub friction: f64,
+    /// Whether loose particles (deleted, or with a broken bond) touch each other and the body, with
+    /// the same penalty per unit mass (default true; false lets debris pass through matter).
+    #[serde(default = "yes")]
+    pub particles: bool,
+    /// Their dashpot as a fraction of critical damping, in [0, 1] (default 1: fragments do not
+    /// bounce; 0 is elastic, as LAMMPS SMD's Hertz contact).
+    #[serde(default = "one")]
+    pub particle_damping_ratio: f64,
 }
 
 impl Default for ContactFile {
     fn default() -> Self {
-        ContactFile { penalty_factor: 1.0, friction: 0.0 }
+        ContactFile { penalty_factor: 1.0, friction: 0.0, particles: true, particle_damping_ratio: 1.0 }
     }
 }
 
 fn one() -> f64 {
     1.0
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The particle-particle contact of `[contact]`: radius spacing / 2 and the projectile contact's
+/// frequency sqrt(k / m) = sqrt(penalty_factor K / rho) / spacing.
+pub fn collision_law(
+    contact: &ContactFile,
+    lattice: &Lattice,
+    material: &LinearElastic,
+) -> Result<Option<CollisionLaw>, Invalid> {
+    if !contact.particles {
+        return Ok(None);
+    }
+    check_penalty(contact)?;
+    let damping_ratio = contact.particle_damping_ratio;
+    if !(0.0..=1.0).contains(&damping_ratio) {
+        return Err(invalid("[contact] particle_damping_ratio", damping_ratio, "must be within [0, 1]"));
+    }
+    let dx = lattice.spacing;
+    let frequency = (contact.penalty_factor * material.bulk_modulus / material.density).sqrt() / dx;
+    Ok(Some(CollisionLaw { radius: 0.5 * dx, frequency, damping_ratio }))
+}
+
+fn check_penalty(contact: &ContactFile) -> Result<(), Invalid> {
+    if !(contact.penalty_factor.is_finite() && contact.penalty_factor > 0.0) {
+        return Err(invalid("[contact] penalty_factor", contact.penalty_factor, "must be positive and finite"));
+    }
+    Ok(())
 }
 
 /// A validated projectile, still in the scene's terms.
@@ -115,9 +154,7 @@ pub fn validate(p: &ProjectileFile, contact: &ContactFile, lattice: &Lattice) ->
     if !(p.standoff_m.is_finite() && p.standoff_m >= 0.0) {
         return Err(invalid(key("standoff_m"), p.standoff_m, "must be zero or positive, and finite"));
     }
-    if !(contact.penalty_factor.is_finite() && contact.penalty_factor > 0.0) {
-        return Err(invalid("[contact] penalty_factor", contact.penalty_factor, "must be positive and finite"));
-    }
+    check_penalty(contact)?;
     if !(contact.friction.is_finite() && contact.friction >= 0.0) {
         return Err(invalid("[contact] friction", contact.friction, "must be zero or positive, and finite"));
     }

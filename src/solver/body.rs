@@ -1,6 +1,7 @@
 //! What the solver is given: particles in their reference configuration, their weights, the
 //! material, the numerics and the prescribed velocities. Built by `scene`; the solver never reads files.
 
+use super::collision::CollisionLaw;
 use super::kernel::KernelKind;
 use super::material::Material;
 use super::projectile::{ContactLaw, Projectile};
@@ -86,4 +87,6 @@ pub struct Setup {
     pub numerics: Numerics,
     /// The rigid projectile and its contact law, if the scene has one.
     pub projectile: Option<(Projectile, ContactLaw)>,
+    /// Particle-particle contact, if the scene has it.
+    pub collision: Option<CollisionLaw>,
 }

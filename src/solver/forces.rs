@@ -51,6 +51,8 @@ pub struct ParticleForce {
     pub hourglass: Vec3,
     /// Contact force from the projectile (N), included in `total`.
     pub contact: Vec3,
+    /// Contact force from other particles (N, `collision`), included in `total`.
+    pub collision: Vec3,
 }
 
 impl ParticleForce {

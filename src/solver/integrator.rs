@@ -4,6 +4,7 @@
 //! physics is exact (max) or sequential, so results do not depend on the thread count.
 
 use super::body::{Constraint, Numerics, Setup, StopRule};
+use super::collision::{CollisionLaw, Collisions};
 use super::energy::EnergyLedger;
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
@@ -128,14 +129,29 @@ pub struct RunSummary {
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub discretisation: Discretisation,
-    /// Particles deleted (det F out of bounds, or no usable neighbourhood left); their mass stays.
+    /// Particles deleted (det F out of bounds, failed, or no usable neighbourhood left); their mass stays.
     pub deleted_particles: usize,
+    /// The deleted particles by cause.
+    pub deletions: Deletions,
     /// Directed pairs whose bond was deleted.
     pub broken_bonds: usize,
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
     pub max_relative_energy_error: f64,
     pub history: Vec<HistorySample>,
+}
+
+/// Particles deleted, by why (each particle counted once, under its first cause).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Deletions {
+    /// det F below DET_F_MIN (crushed or inverted).
+    pub det_f_low: usize,
+    /// det F above DET_F_MAX (torn apart).
+    pub det_f_high: usize,
+    /// Damage reached PARTICLE_FAILURE_DAMAGE.
+    pub failed: usize,
+    /// The remaining bonds no longer span space (singular shape matrix).
+    pub degenerate: usize,
 }
 
 /// A body being simulated: reference data (fixed) and state (advanced by `step`).
@@ -163,8 +179,17 @@ pub struct Simulation {
     changed: Vec<bool>,
     /// Scratch per particle: its bond row changed (then: its rebuilt shape matrix is singular).
     row_changed: Vec<bool>,
+    /// Particle-particle contact, if the scene has it, and its pair search.
+    collision: Option<CollisionLaw>,
+    collisions: Collisions,
+    /// Whether a particle has lost a bond (then it looks for contacts), and scratch for "loose":
+    /// fractured or deleted.
+    fractured: Vec<bool>,
+    loose: Vec<bool>,
+    any_loose: bool,
     /// Speed above which the run is declared diverged (m/s).
     speed_bound: f64,
+    deletions: Deletions,
     position: Vec<Vec3>,
     velocity: Vec<Vec3>,
     velocity_estimate: Vec<Vec3>,
@@ -196,7 +221,7 @@ pub struct Simulation {
 
 impl Simulation {
     pub fn new(setup: Setup) -> Result<Simulation, SetupError> {
-        let Setup { body, material, numerics, projectile } = setup;
+        let Setup { body, material, numerics, projectile, collision } = setup;
         let n = body.position.len();
         if n == 0 {
             return Err(SetupError::Empty);
@@ -272,7 +297,13 @@ impl Simulation {
             weak_bonds: vec![false; n],
             changed: vec![false; n],
             row_changed: vec![false; n],
+            collision,
+            collisions: Collisions::default(),
+            fractured: vec![false; n],
+            loose: vec![false; n],
+            any_loose: false,
             speed_bound,
+            deletions: Deletions::default(),
             force: vec![ParticleForce::default(); n],
             new_force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
@@ -382,10 +413,12 @@ impl Simulation {
     pub fn stable_time_step(&self) -> f64 {
         let max_det_f = self.det_f.par_iter().copied().reduce(|| 0.0, f64::max);
         let mut max_speed = self.max_speed();
-        let mut contact_limit = f64::INFINITY;
+        // Particle contact limits the step once loose particles exist (those of the last step: a bond
+        // that breaks in this step's update is seen by the next step's, as the CFL sees last step's F).
+        let mut contact_limit = self.collision.filter(|_| self.any_loose).map_or(f64::INFINITY, |c| 0.5 / c.frequency);
         if let Some(p) = &self.projectile {
             max_speed = max_speed.max(dot(p.body.velocity, p.body.velocity).sqrt());
-            contact_limit = 0.5 / p.contact.frequency();
+            contact_limit = contact_limit.min(0.5 / p.contact.frequency());
         }
         let cfl = self.numerics.dt_safety * self.constants.support
             / (self.material.elastic().wave_speed_at(max_det_f) + max_speed);
@@ -537,6 +570,11 @@ impl Simulation {
         let mut deleted = false;
         for (i, d) in self.det_f.iter().enumerate() {
             if self.active[i] && !(DET_F_MIN..=DET_F_MAX).contains(d) {
+                if *d > DET_F_MAX {
+                    self.deletions.det_f_high += 1;
+                } else {
+                    self.deletions.det_f_low += 1;
+                }
                 self.active[i] = false;
                 self.pk1_corrected[i] = Mat3::ZERO;
                 deleted = true;
@@ -553,6 +591,7 @@ impl Simulation {
     fn update_bonds(&mut self) {
         for (i, point) in self.material_point.iter().enumerate() {
             if self.active[i] && point.damage() >= PARTICLE_FAILURE_DAMAGE {
+                self.deletions.failed += 1;
                 self.active[i] = false;
                 self.pk1_corrected[i] = Mat3::ZERO;
             }
@@ -568,8 +607,10 @@ impl Simulation {
             return;
         }
         let (pairs, x, changed) = (&self.pairs, &self.position, &self.changed);
-        (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed).into_par_iter().enumerate().for_each(
-            |(i, (row, weak, row_changed))| {
+        (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed, &mut self.fractured)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (row, weak, row_changed, fractured))| {
                 let row_pairs = pairs.of(i);
                 *row_changed = false;
                 if !(changed[i] || *weak || row_pairs.iter().any(|p| changed[p.j as usize])) {
@@ -591,10 +632,10 @@ impl Simulation {
                     };
                     *weak |= new > 0.0 && degradation >= BOND_DELETION_DAMAGE;
                     *row_changed |= new != *bond;
+                    *fractured |= new == 0.0;
                     *bond = new;
                 }
-            },
-        );
+            });
         self.rebuild_shape_inverses();
     }
 
@@ -603,15 +644,18 @@ impl Simulation {
     fn detach_deleted(&mut self) {
         let active = &self.active;
         let pairs = &self.pairs;
-        (&mut self.bonds, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (row, row_changed))| {
-            *row_changed = false;
-            for (bond, p) in row.iter_mut().zip(pairs.of(i)) {
-                if *bond != 0.0 && !(active[i] && active[p.j as usize]) {
-                    *bond = 0.0;
-                    *row_changed = true;
+        (&mut self.bonds, &mut self.row_changed, &mut self.fractured).into_par_iter().enumerate().for_each(
+            |(i, (row, row_changed, fractured))| {
+                *row_changed = false;
+                for (bond, p) in row.iter_mut().zip(pairs.of(i)) {
+                    if *bond != 0.0 && !(active[i] && active[p.j as usize]) {
+                        *bond = 0.0;
+                        *row_changed = true;
+                        *fractured = true;
+                    }
                 }
-            }
-        });
+            },
+        );
         self.rebuild_shape_inverses();
     }
 
@@ -638,6 +682,7 @@ impl Simulation {
         });
         for i in 0..self.active.len() {
             if self.row_changed[i] {
+                self.deletions.degenerate += 1;
                 self.active[i] = false;
                 self.pk1_corrected[i] = Mat3::ZERO;
             }
@@ -682,6 +727,7 @@ impl Simulation {
             pk1_corrected: &self.pk1_corrected,
         };
         pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force);
+        self.collide();
         let contact = self.projectile.map(|p| (p, contact_box(&p)));
         let (v_half, mass, x, v_est) = (&self.velocity, &self.mass, &self.position, &self.velocity_estimate);
         (
@@ -705,11 +751,42 @@ impl Simulation {
                 }
                 let dx = scale(dt, v_half[i]);
                 let mean = |old: Vec3, new: Vec3| [0, 1, 2].map(|a| 0.5 * (old[a] + new[a]));
+                if new.collision != [0.0; 3] || force.collision != [0.0; 3] {
+                    new.total = [0, 1, 2].map(|a| new.total[a] + new.collision[a]);
+                    *e_contact -= dot(mean(force.collision, new.collision), dx);
+                }
                 *e_visc -= dot(mean(force.viscous, new.viscous), dx);
                 *e_hg -= dot(mean(force.hourglass, new.hourglass), dx);
                 *e_contact -= dot(mean(force.contact, new.contact), relative_drift);
             });
         std::mem::swap(&mut self.force, &mut self.new_force);
+    }
+
+    /// Particle-particle contact forces into `new_force[..].collision`, summed in the sorted pair
+    /// order whatever the thread count.
+    fn collide(&mut self) {
+        let Some(law) = &self.collision else {
+            return;
+        };
+        let (active, fractured) = (&self.active, &self.fractured);
+        self.loose.par_iter_mut().enumerate().for_each(|(i, l)| *l = fractured[i] || !active[i]);
+        self.any_loose = self.loose.iter().any(|&l| l);
+        let (pairs, bonds) = (&self.pairs, &self.bonds);
+        let bonded = |a: usize, b: usize| {
+            active[a]
+                && active[b]
+                && pairs.of(a).binary_search_by_key(&(b as u32), |p| p.j).is_ok_and(|k| bonds[a][k] > 0.0)
+        };
+        self.collisions.find(law, &self.position, &self.loose, bonded);
+        let (x, v, mass) = (&self.position, &self.velocity_estimate, &self.mass);
+        for &(a, b) in &self.collisions.pairs {
+            let (a, b) = (a as usize, b as usize);
+            let f = law.force(sub(x[b], x[a]), sub(v[b], v[a]), mass[a], mass[b]);
+            for (k, component) in f.iter().enumerate() {
+                self.new_force[a].collision[k] += component;
+                self.new_force[b].collision[k] -= component;
+            }
+        }
     }
 
     pub fn kinetic_energy(&self) -> f64 {
@@ -887,6 +964,7 @@ impl Simulation {
             threads: rayon::current_num_threads(),
             discretisation: self.discretisation,
             deleted_particles: self.active.iter().filter(|&&a| !a).count(),
+            deletions: self.deletions,
             broken_bonds: self.broken_bonds(),
             energy: self.energy(),
             max_relative_energy_error,
@@ -904,4 +982,99 @@ fn contact_box(p: &ProjectileState) -> (Vec3, Vec3) {
     let lower = [0, 1, 2].map(|a| p.body.tip[a].min(rear[a]) - margin);
     let upper = [0, 1, 2].map(|a| p.body.tip[a].max(rear[a]) + margin);
     (lower, upper)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+    use crate::solver::LinearElastic;
+
+    /// An elastic 5 x 5 x 5 block at rest and, 3 dx above it (beyond the kernel support, so never
+    /// bonded to it), a 2 x 2 x 2 cube flying down at 50 m/s, its particles marked loose. Steps until
+    /// the cube has bounced or passed: returns the cube's mean z velocity, the closest approach of a
+    /// cube particle to a block particle (m), and the worst momentum and energy errors.
+    fn drop_cube(particle_contact: bool, damping_ratio: f64, dt_safety: f64) -> (f64, f64, f64, f64) {
+        let text = format!(
+            "[block]\nsize_m = [0.05, 0.05, 0.05]\nspacing_m = 0.01\n\
+             [material]\ndensity_kg_m3 = 2207.0\nbulk_modulus_pa = 14.15e9\nshear_modulus_pa = 12.92e9\n\
+             [contact]\nparticles = {particle_contact}\nparticle_damping_ratio = {damping_ratio}\n\
+             [numerics]\nend_time_s = 1e-3\ndt_safety = {dt_safety}\n"
+        );
+        let scene = Scene::parse(&text, std::path::Path::new("cube.toml")).unwrap();
+        let mut setup = scene.setup();
+        let block = setup.body.position.len();
+        let cell_mass = setup.body.mass[0];
+        for k in 0..8 {
+            let (x, y, z) = ((k % 2) as f64, ((k / 2) % 2) as f64, (k / 4) as f64);
+            setup.body.position.push([0.02 + 0.01 * x, 0.02 + 0.01 * y, 0.045 + 0.03 + 0.01 * z]);
+            setup.body.mass.push(cell_mass);
+            setup.body.volume.push(setup.body.volume[0]);
+            setup.body.strength_factor.push(1.0);
+            setup.body.velocity.push([0.0, 0.0, -50.0]);
+        }
+        let mut sim = Simulation::new(setup).unwrap();
+        sim.fractured[block..].iter_mut().for_each(|f| *f = true);
+        let p0 = sim.momentum()[2];
+        let (mut closest, mut momentum_error, mut energy_error) = (f64::INFINITY, 0.0f64, 0.0f64);
+        let cube_velocity = |sim: &Simulation| sim.velocity[block..].iter().map(|v| v[2]).sum::<f64>() / 8.0;
+        // 3 dx to close at 50 m/s is 600 us; stop once the cube moves up again and is clear.
+        while sim.time() < 2e-3 {
+            sim.step().unwrap();
+            for a in &sim.position[block..] {
+                for b in &sim.position[..block] {
+                    closest = closest.min(norm(sub(*a, *b)));
+                }
+            }
+            momentum_error = momentum_error.max((sim.momentum()[2] - p0).abs() / p0.abs());
+            energy_error = energy_error.max(sim.energy().relative_error());
+            let lowest = sim.position[block..].iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+            if (cube_velocity(&sim) > 0.0 && lowest > 0.045 + 0.012) || lowest < -0.01 {
+                break;
+            }
+        }
+        (cube_velocity(&sim), closest, momentum_error, energy_error)
+    }
+
+    fn wave_speed() -> f64 {
+        LinearElastic { density: 2207.0, bulk_modulus: 14.15e9, shear_modulus: 12.92e9 }.wave_speed()
+    }
+
+    #[test]
+    fn critically_damped_contact_books_what_it_dissipates() {
+        let (elastic, ..) = drop_cube(true, 0.0, 0.1);
+        let (v, closest, momentum_error, energy_error) = drop_cube(true, 1.0, 0.1);
+        // Critical damping: the cube stops on the block or leaves far slower than elastically.
+        assert!(v < 0.5 * elastic, "rebound {v} m/s against {elastic} m/s elastic");
+        assert!(closest > 0.009, "closest approach {closest} m");
+        assert!(momentum_error < 1e-12, "momentum error {momentum_error:e}");
+        // The dashpot's force jumps to c v0 at first touch, which the trapezoidal booking follows less
+        // well than a spring's: 2.5 % of E0 at dt_safety 0.1 here, where the collision is all the energy
+        // there is (the coarse paper target closes to 0.06 %). The error must fall as dt^2.
+        let (_, _, _, half_step_error) = drop_cube(true, 1.0, 0.05);
+        let order = (energy_error / half_step_error).log2();
+        assert!((1.8..2.3).contains(&order), "energy error {energy_error:e} -> {half_step_error:e} at dt / 2");
+    }
+
+    #[test]
+    fn loose_particles_bounce_off_the_body_instead_of_passing_through() {
+        let (v, closest, momentum_error, energy_error) = drop_cube(true, 0.0, 0.1);
+        assert!(v > 0.0, "the cube must bounce back, moves at {v} m/s");
+        // Penalty overlap at most v0 / w = 50 m/s dx / sqrt(K / rho) = 0.02 dx for one spring; a few
+        // springs in series at most double it, so the centres stay beyond 0.9 dx = 2r - 0.1 dx.
+        assert!(closest > 0.009, "closest approach {closest} m");
+        // Pair forces are exactly antisymmetric: momentum changes only by round-off.
+        assert!(momentum_error < 1e-12, "momentum error {momentum_error:e}");
+        // Leapfrog on a spring of frequency w holds its energy to (w dt)^2 / 8 of it, w dt = 0.15 here
+        // (w = sqrt(K / rho) / dx, dt = 0.1 H / (c + 50 m/s)): 2.8e-3 at most, and second order in dt.
+        let (omega, dt) = ((14.15e9f64 / 2207.0).sqrt() / 0.01, 0.1 * 0.024 / (wave_speed() + 50.0));
+        assert!(energy_error < (omega * dt).powi(2) / 8.0, "energy error {energy_error:e}");
+        let (_, _, _, half_step_error) = drop_cube(true, 0.0, 0.05);
+        let order = (energy_error / half_step_error).log2();
+        assert!((1.8..2.2).contains(&order), "energy error {energy_error:e} -> {half_step_error:e} at dt / 2");
+        // Control: without particle contact the cube flies through the block, between its particles
+        // (dx / sqrt 2 from the nearest).
+        let (v, closest, _, _) = drop_cube(false, 0.0, 0.1);
+        assert!(v < -49.0 && closest < 0.008, "without contact: v {v} m/s, closest {closest} m");
+    }
 }

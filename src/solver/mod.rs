@@ -5,11 +5,13 @@
 //! velocity-Verlet integration with an energy ledger.
 //!
 //! A rigid projectile (`projectile`) strikes the body through penalty contact; it translates only.
+//! Loose particles (deleted, or with a broken bond) touch each other and the body (`collision`).
 //! Not in scope here: files, campaigns, damage (later issues). Known approximations:
 //! hypoelastic (rate) stress, so large-strain cycles are not exactly path-independent; the hourglass
 //! force is not derived from a potential, so its work is booked in the ledger rather than conserved.
 
 pub mod body;
+pub mod collision;
 pub mod concrete;
 pub mod energy;
 pub mod forces;
@@ -23,9 +25,10 @@ pub mod reference;
 pub mod tensor;
 
 pub use body::{Body, Constraint, Numerics, Setup, StopRule};
+pub use collision::CollisionLaw;
 pub use concrete::Concrete;
 pub use energy::EnergyLedger;
-pub use integrator::{RunSummary, SetupError, Simulation, StopReason};
+pub use integrator::{Deletions, RunSummary, SetupError, Simulation, StopReason};
 pub use kernel::{Kernel, KernelKind};
 pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};

@@ -101,7 +101,10 @@ fn run(name: &str, scene: &Scene) -> Outcome {
 /// ahead of the nose moves with it (u along V) or rests, so |2 V - u| <= 2 v0; only ejecta moving back
 /// against the nose could do better, and crater ejecta of concrete move at a small fraction of v0. The stress waves
 /// the contact drives carry particle velocities below v0. A deleted particle flies free and touches
-/// only the nose, so the same bound holds. Nothing else puts energy in: a faster particle is numerical.
+/// the nose and other particles; their contact is critically damped (restitution e^-2 = 0.135 for a
+/// pair), so a struck particle leaves at most 1.135 times the striker's speed and a chain of such
+/// collisions barely amplifies it: the same bound holds. Nothing else puts energy in: a faster
+/// particle is numerical.
 /// (The solver's own divergence bound, SPEED_BOUND_FACTOR (c_p + v0), is 12.8 km/s at 500 m/s, and
 /// catches only blow-ups.)
 fn failures(scene: &Scene, out: &Outcome) -> Vec<(&'static str, String)> {
@@ -177,22 +180,13 @@ fn oblique_impact_at_30_degrees_with_an_offset_aim() {
     impact_case("oblique-30", 5, END_500, &[]);
 }
 
+/// Filed 2026-12-12 as a known failure: a front-face particle under the flat face, pressed 2.1 mm
+/// (0.42 of its contact radius) into the penalty spring while the body held it, was deleted at step 11
+/// and the spring's stored energy threw it off at 1009 m/s (1022 m/s after the bond-order mend), more
+/// than 2 v0: deleted, it touched nothing but the nose. With particle contact (2026-12-15) it stays
+/// pressed against the body behind it through a critically damped contact: fastest particle 817 m/s.
 #[test]
 fn flat_nosed_projectile() {
-    impact_case("flat-nose", 5, END_500, &["free speed"]);
-}
-
-/// Measured 2026-12-12: a front-face particle under the flat face, pressed 2.1 mm (0.42 of its contact
-/// radius) into the penalty spring while the body held it, is deleted at step 11 (t = 6 us) and the
-/// spring's stored energy then throws it off at 1009 m/s: the nose's 474 m/s plus 535 m/s, which is
-/// omega * overlap of the spring (omega = sqrt(K / rho) / dx = 2.5e5 rad/s). An elastic bounce off the
-/// nose from its speed at deletion (449 m/s, the nose at 487 m/s) would give 2 V - u = 525 m/s. Energy
-/// is booked (contact term), but the speed is not physical: the contact releases its whole overlap
-/// into a particle that has just lost its stiffness. After the bond-order mend (see weak concrete):
-/// 1022 m/s, the same mechanism.
-#[test]
-#[ignore = "solver: a particle deleted while deep in the penalty contact is flung off at 1022 m/s > 2 v0 (flat nose, 10 mm)"]
-fn flat_nosed_projectile_throws_no_particle_faster_than_the_bound() {
     impact_case("flat-nose", 5, END_500, &[]);
 }
 

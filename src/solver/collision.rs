@@ -1,0 +1,171 @@
+//! Particle-particle contact (PHYSICS.md §1.10, the role of LAMMPS SMD's `smd/hertz`): debris and
+//! crack faces must not pass through the body. Without it a deleted particle flies through intact
+//! material as a ghost, and a rod drills a clean tunnel whose only resistance is the inertia of the
+//! particles it hits.
+//!
+//! Two particles touch when their centres are closer than 2r, r the contact radius (half the
+//! spacing, as for the projectile). A pair held by an intact bond between two active particles
+//! interacts through the SPH forces instead. Only "loose" particles (deleted, or with a broken bond)
+//! look for partners, so an intact body costs nothing. Linear penalty k_ij = w^2 m_ij, m_ij the
+//! reduced mass and w the projectile contact's angular frequency: every touching pair oscillates at
+//! w, which the time step already resolves. A dashpot at a fraction zeta of critical damping makes
+//! the collisions inelastic, as between concrete fragments (LAMMPS's Hertz contact is elastic); the
+//! force never pulls. No friction.
+
+use super::tensor::{Vec3, dot, scale, sub};
+use rayon::prelude::*;
+
+/// The particle-particle penalty contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollisionLaw {
+    /// Contact radius r of a particle (m): a pair touches below 2r.
+    pub radius: f64,
+    /// Angular frequency w of a touching pair (rad/s): stiffness per reduced mass is w^2.
+    pub frequency: f64,
+    /// Dashpot as a fraction zeta of critical damping (0 elastic, 1 critical).
+    pub damping_ratio: f64,
+}
+
+/// Cells further than this from the origin (in cells, per axis) are out of reach: a particle there is
+/// kilometres away from the body and touches nothing.
+const CELL_RANGE: i64 = 1 << 20;
+
+/// Finds the touching pairs each step; reuses its buffers.
+#[derive(Clone, Debug, Default)]
+pub struct Collisions {
+    /// (cell key, particle) of the particles near a loose one, sorted.
+    cells: Vec<(u64, u32)>,
+    /// The touching pairs (a, b), a < b, sorted: the order their forces are summed in.
+    pub pairs: Vec<(u32, u32)>,
+}
+
+impl CollisionLaw {
+    /// The force on particle a from b (N) at separation d = x_b - x_a and relative velocity
+    /// u = v_b - v_a: k overlap + c approach speed, c = 2 zeta w m_ab, along the line of centres and
+    /// never attractive; zero when apart.
+    pub fn force(&self, d: Vec3, u: Vec3, mass_a: f64, mass_b: f64) -> Vec3 {
+        let distance = dot(d, d).sqrt();
+        let overlap = 2.0 * self.radius - distance;
+        if overlap <= 0.0 || distance == 0.0 {
+            return [0.0; 3];
+        }
+        let reduced = mass_a * mass_b / (mass_a + mass_b);
+        let approach = -dot(u, d) / distance;
+        let push = self.frequency * reduced * (self.frequency * overlap + 2.0 * self.damping_ratio * approach);
+        scale(-push.max(0.0) / distance, d)
+    }
+}
+
+impl Collisions {
+    /// Collects the touching pairs among `position` that involve a loose particle and are not held
+    /// by a bond (`bonded(a, b)`). Deterministic: the result is sorted whatever the thread count.
+    pub fn find(
+        &mut self,
+        law: &CollisionLaw,
+        position: &[Vec3],
+        loose: &[bool],
+        bonded: impl Fn(usize, usize) -> bool + Sync,
+    ) {
+        self.pairs.clear();
+        self.cells.clear();
+        let reach = 2.0 * law.radius;
+        let cell_of = |x: &Vec3| -> Option<[i64; 3]> {
+            let c = x.map(|v| (v / reach).floor());
+            c.iter().all(|v| v.abs() < CELL_RANGE as f64).then(|| c.map(|v| v as i64))
+        };
+        let key = |c: [i64; 3]| -> u64 {
+            let [x, y, z] = c.map(|v| (v + CELL_RANGE) as u64);
+            (x << 42) | (y << 21) | z
+        };
+        // Bounding box of the loose particles, widened by the reach: nobody else can touch them.
+        let mut lower = [f64::INFINITY; 3];
+        let mut upper = [f64::NEG_INFINITY; 3];
+        let mut any = false;
+        for (x, _) in position.iter().zip(loose).filter(|(_, l)| **l) {
+            if cell_of(x).is_none() {
+                continue;
+            }
+            any = true;
+            for a in 0..3 {
+                lower[a] = lower[a].min(x[a] - reach);
+                upper[a] = upper[a].max(x[a] + reach);
+            }
+        }
+        if !any {
+            return;
+        }
+        let inside = |x: &Vec3| (0..3).all(|a| x[a] >= lower[a] && x[a] <= upper[a]);
+        self.cells.extend(
+            position
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| inside(x))
+                .filter_map(|(k, x)| cell_of(x).map(|c| (key(c), k as u32))),
+        );
+        self.cells.sort_unstable();
+        let cells = &self.cells;
+        let reach_squared = reach * reach;
+        let found: Vec<(u32, u32)> = (0..position.len())
+            .into_par_iter()
+            .filter(|&a| loose[a])
+            .flat_map_iter(|a| {
+                let mut near = Vec::new();
+                if let Some([cx, cy, cz]) = cell_of(&position[a]) {
+                    // Keys run along z fastest, so the three cells of a z column are one range.
+                    for dx in -1..=1 {
+                        for dy in -1..=1 {
+                            let (first, last) = (key([cx + dx, cy + dy, cz - 1]), key([cx + dx, cy + dy, cz + 1]));
+                            let start = cells.partition_point(|&(c, _)| c < first);
+                            for &(_, b) in cells[start..].iter().take_while(|&&(c, _)| c <= last) {
+                                let b = b as usize;
+                                // A pair of two loose particles is taken from its lower index.
+                                if b == a || (loose[b] && b < a) {
+                                    continue;
+                                }
+                                let d = sub(position[b], position[a]);
+                                if dot(d, d) < reach_squared && !bonded(a, b) {
+                                    near.push((a.min(b) as u32, a.max(b) as u32));
+                                }
+                            }
+                        }
+                    }
+                }
+                near
+            })
+            .collect();
+        self.pairs = found;
+        self.pairs.sort_unstable();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LAW: CollisionLaw = CollisionLaw { radius: 0.5, frequency: 2.0, damping_ratio: 0.5 };
+
+    #[test]
+    fn force_is_a_spring_and_dashpot_on_the_reduced_mass_that_never_pulls() {
+        // Overlap 0.25 along +x at masses 1 and 3: reduced mass 0.75, k = 4 * 0.75 = 3, c = 2 * 0.5 * 2
+        // * 0.75 = 1.5. At rest 0.75 N; approaching at 0.5 m/s 0.75 + 0.75 N; separating at 1 m/s zero.
+        let at = [0.75, 0.0, 0.0];
+        assert_eq!(LAW.force(at, [0.0; 3], 1.0, 3.0), [-0.75, 0.0, 0.0]);
+        assert_eq!(LAW.force(at, [-0.5, 0.3, 0.0], 1.0, 3.0), [-1.5, 0.0, 0.0]);
+        assert_eq!(LAW.force(at, [1.0, 0.0, 0.0], 1.0, 3.0), [0.0; 3]);
+        assert_eq!(LAW.force([1.0, 0.0, 0.0], [-5.0, 0.0, 0.0], 1.0, 3.0), [0.0; 3]);
+    }
+
+    #[test]
+    fn finds_each_touching_pair_once_and_skips_bonded_ones() {
+        // A row at spacing 0.9 (all touching their next neighbour), particles 0 and 3 loose, the
+        // pair (1, 2) bonded and 3 far away from 4 at 1.5.
+        let x: Vec<Vec3> = [0.0, 0.9, 1.8, 2.7, 4.2].iter().map(|&v| [v, 0.0, 0.0]).collect();
+        let loose = [true, false, false, true, false];
+        let mut c = Collisions::default();
+        c.find(&LAW, &x, &loose, |a, b| (a.min(b), a.max(b)) == (1, 2));
+        assert_eq!(c.pairs, vec![(0, 1), (2, 3)]);
+        // Nothing loose: nothing searched.
+        c.find(&LAW, &x, &[false; 5], |_, _| false);
+        assert!(c.pairs.is_empty());
+    }
+}
