@@ -2,8 +2,9 @@
 //! the result of a small run. Re-mint the hash only for a change meant to change results, and say so
 //! in the commit message.
 
-use crate::support::{PAPER_CONCRETE, randomise_weights, scene};
+use crate::support::{PAPER_CONCRETE, randomise_weights, repo_path, scene};
 use heterosph::run::with_threads;
+use heterosph::scene::Scene;
 use heterosph::solver::Simulation;
 
 /// FNV-1a over the bit patterns of the state.
@@ -62,4 +63,28 @@ fn one_and_two_threads_give_identical_states() {
 #[test]
 fn golden_hash_of_a_small_run() {
     assert_eq!(small_run(2), 10625443085356535565, "re-mint only on purpose");
+}
+
+/// The paper target at 10 mm for 100 us: concrete, damage, bond breaking, particle deletion and the
+/// contact of loose particles, the code paths the elastic run above does not reach.
+fn impact_run(threads: usize) -> (u64, usize) {
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
+        .unwrap()
+        .replace("spacing_m = 0.005", "spacing_m = 0.01")
+        .replace("end_time_s = 300e-6", "end_time_s = 100e-6");
+    let scene = Scene::parse(&text, std::path::Path::new("paper-target-coarse.toml")).unwrap();
+    with_threads(Some(threads), || {
+        let mut sim = Simulation::new(scene.setup()).unwrap();
+        let summary = sim.run();
+        (state_hash(&sim), summary.deleted_particles)
+    })
+    .unwrap()
+}
+
+#[test]
+fn a_fracturing_impact_is_identical_on_one_and_two_threads() {
+    let (one, deleted) = impact_run(1);
+    // Debris must exist, or the particle contact was not exercised.
+    assert!(deleted > 10, "only {deleted} particles deleted");
+    assert_eq!((one, deleted), impact_run(2));
 }
