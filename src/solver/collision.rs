@@ -4,7 +4,9 @@
 //! particles it hits.
 //!
 //! Two particles touch when their centres are closer than 2r, r the contact radius (half the
-//! spacing, as for the projectile). A pair held by an intact bond between two active particles
+//! spacing, as for the projectile), or than their reference distance if that is shorter: a pair that
+//! rested closer than 2r must not find itself pressed by a spring the moment its bond breaks (on an
+//! irregular lattice that injected energy until the run diverged). A pair held by an intact bond between two active particles
 //! interacts through the SPH forces instead. Only "loose" particles (deleted, or with a broken bond)
 //! look for partners, so an intact body costs nothing. Linear penalty k_ij = w^2 m_ij, m_ij the
 //! reduced mass and w the projectile contact's angular frequency: every touching pair oscillates at
@@ -40,12 +42,19 @@ pub struct Collisions {
 }
 
 impl CollisionLaw {
+    /// The distance below which a pair touches, for reference separation `d0` = X_b - X_a. Lattice
+    /// neighbours rest at 2r up to rounding, and keep 2r exactly.
+    pub fn touch_distance(&self, d0: Vec3) -> f64 {
+        let (rest, reach) = (dot(d0, d0).sqrt(), 2.0 * self.radius);
+        if rest < reach * (1.0 - 1e-9) { rest } else { reach }
+    }
+
     /// The force on particle a from b (N) at separation d = x_b - x_a and relative velocity
-    /// u = v_b - v_a: k overlap + c approach speed, c = 2 zeta w m_ab, along the line of centres and
-    /// never attractive; zero when apart.
-    pub fn force(&self, d: Vec3, u: Vec3, mass_a: f64, mass_b: f64) -> Vec3 {
+    /// u = v_b - v_a, touching below `touch` (m): k overlap + c approach speed, c = 2 zeta w m_ab,
+    /// along the line of centres and never attractive; zero when apart.
+    pub fn force(&self, d: Vec3, u: Vec3, mass_a: f64, mass_b: f64, touch: f64) -> Vec3 {
         let distance = dot(d, d).sqrt();
-        let overlap = 2.0 * self.radius - distance;
+        let overlap = touch - distance;
         if overlap <= 0.0 || distance == 0.0 {
             return [0.0; 3];
         }
@@ -149,10 +158,22 @@ mod tests {
         // Overlap 0.25 along +x at masses 1 and 3: reduced mass 0.75, k = 4 * 0.75 = 3, c = 2 * 0.5 * 2
         // * 0.75 = 1.5. At rest 0.75 N; approaching at 0.5 m/s 0.75 + 0.75 N; separating at 1 m/s zero.
         let at = [0.75, 0.0, 0.0];
-        assert_eq!(LAW.force(at, [0.0; 3], 1.0, 3.0), [-0.75, 0.0, 0.0]);
-        assert_eq!(LAW.force(at, [-0.5, 0.3, 0.0], 1.0, 3.0), [-1.5, 0.0, 0.0]);
-        assert_eq!(LAW.force(at, [1.0, 0.0, 0.0], 1.0, 3.0), [0.0; 3]);
-        assert_eq!(LAW.force([1.0, 0.0, 0.0], [-5.0, 0.0, 0.0], 1.0, 3.0), [0.0; 3]);
+        assert_eq!(LAW.force(at, [0.0; 3], 1.0, 3.0, 1.0), [-0.75, 0.0, 0.0]);
+        assert_eq!(LAW.force(at, [-0.5, 0.3, 0.0], 1.0, 3.0, 1.0), [-1.5, 0.0, 0.0]);
+        assert_eq!(LAW.force(at, [1.0, 0.0, 0.0], 1.0, 3.0, 1.0), [0.0; 3]);
+        assert_eq!(LAW.force([1.0, 0.0, 0.0], [-5.0, 0.0, 0.0], 1.0, 3.0, 1.0), [0.0; 3]);
+    }
+
+    #[test]
+    fn a_pair_that_rested_closer_than_two_radii_touches_only_below_its_rest_distance() {
+        // Rest distance 0.8 < 2r = 1: at rest no force, compressed to 0.7 the overlap is 0.1.
+        let touch = LAW.touch_distance([0.0, 0.8, 0.0]);
+        assert_eq!(touch, 0.8);
+        assert_eq!(LAW.force([0.0, 0.8, 0.0], [0.0; 3], 1.0, 1.0, touch), [0.0; 3]);
+        let f = LAW.force([0.0, 0.7, 0.0], [0.0; 3], 1.0, 1.0, touch);
+        assert!((f[1] + 4.0 * 0.5 * 0.1).abs() < 1e-12, "{f:?}");
+        // Pairs that rested at 2r or further touch at 2r.
+        assert_eq!(LAW.touch_distance([1.0, 1.0, 0.0]), 1.0);
     }
 
     #[test]

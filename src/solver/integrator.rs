@@ -778,10 +778,11 @@ impl Simulation {
                 && pairs.of(a).binary_search_by_key(&(b as u32), |p| p.j).is_ok_and(|k| bonds[a][k] > 0.0)
         };
         self.collisions.find(law, &self.position, &self.loose, bonded);
-        let (x, v, mass) = (&self.position, &self.velocity_estimate, &self.mass);
+        let (x, x0, v, mass) = (&self.position, &self.reference_position, &self.velocity_estimate, &self.mass);
         for &(a, b) in &self.collisions.pairs {
             let (a, b) = (a as usize, b as usize);
-            let f = law.force(sub(x[b], x[a]), sub(v[b], v[a]), mass[a], mass[b]);
+            let touch = law.touch_distance(sub(x0[b], x0[a]));
+            let f = law.force(sub(x[b], x[a]), sub(v[b], v[a]), mass[a], mass[b], touch);
             for (k, component) in f.iter().enumerate() {
                 self.new_force[a].collision[k] += component;
                 self.new_force[b].collision[k] -= component;
