@@ -114,35 +114,30 @@ impl Collisions {
         self.cells.sort_unstable();
         let cells = &self.cells;
         let reach_squared = reach * reach;
-        let found: Vec<(u32, u32)> = (0..position.len())
-            .into_par_iter()
-            .filter(|&a| loose[a])
-            .flat_map_iter(|a| {
-                let mut near = Vec::new();
-                if let Some([cx, cy, cz]) = cell_of(&position[a]) {
-                    // Keys run along z fastest, so the three cells of a z column are one range.
-                    for dx in -1..=1 {
-                        for dy in -1..=1 {
-                            let (first, last) = (key([cx + dx, cy + dy, cz - 1]), key([cx + dx, cy + dy, cz + 1]));
-                            let start = cells.partition_point(|&(c, _)| c < first);
-                            for &(_, b) in cells[start..].iter().take_while(|&&(c, _)| c <= last) {
-                                let b = b as usize;
-                                // A pair of two loose particles is taken from its lower index.
-                                if b == a || (loose[b] && b < a) {
-                                    continue;
-                                }
-                                let d = sub(position[b], position[a]);
-                                if dot(d, d) < reach_squared && !bonded(a, b) {
-                                    near.push((a.min(b) as u32, a.max(b) as u32));
-                                }
+        self.pairs.par_extend((0..position.len()).into_par_iter().filter(|&a| loose[a]).flat_map_iter(|a| {
+            let mut near = Vec::new();
+            if let Some([cx, cy, cz]) = cell_of(&position[a]) {
+                // Keys run along z fastest, so the three cells of a z column are one range.
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        let (first, last) = (key([cx + dx, cy + dy, cz - 1]), key([cx + dx, cy + dy, cz + 1]));
+                        let start = cells.partition_point(|&(c, _)| c < first);
+                        for &(_, b) in cells[start..].iter().take_while(|&&(c, _)| c <= last) {
+                            let b = b as usize;
+                            // A pair of two loose particles is taken from its lower index.
+                            if b == a || (loose[b] && b < a) {
+                                continue;
+                            }
+                            let d = sub(position[b], position[a]);
+                            if dot(d, d) < reach_squared && !bonded(a, b) {
+                                near.push((a.min(b) as u32, a.max(b) as u32));
                             }
                         }
                     }
                 }
-                near
-            })
-            .collect();
-        self.pairs = found;
+            }
+            near
+        }));
         self.pairs.sort_unstable();
     }
 }

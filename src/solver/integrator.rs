@@ -182,9 +182,8 @@ pub struct Simulation {
     /// Particle-particle contact, if the scene has it, and its pair search.
     collision: Option<CollisionLaw>,
     collisions: Collisions,
-    /// Whether a particle has lost a bond (then it looks for contacts), and scratch for "loose":
-    /// fractured or deleted.
-    fractured: Vec<bool>,
+    /// Loose particles, those that look for contacts: a bond of theirs broke, or they were deleted
+    /// (a deleted particle's bonds all go, in the same step).
     loose: Vec<bool>,
     any_loose: bool,
     /// Speed above which the run is declared diverged (m/s).
@@ -299,7 +298,6 @@ impl Simulation {
             row_changed: vec![false; n],
             collision,
             collisions: Collisions::default(),
-            fractured: vec![false; n],
             loose: vec![false; n],
             any_loose: false,
             speed_bound,
@@ -607,10 +605,10 @@ impl Simulation {
             return;
         }
         let (pairs, x, changed) = (&self.pairs, &self.position, &self.changed);
-        (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed, &mut self.fractured)
+        (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed, &mut self.loose)
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (row, weak, row_changed, fractured))| {
+            .for_each(|(i, (row, weak, row_changed, loose))| {
                 let row_pairs = pairs.of(i);
                 *row_changed = false;
                 if !(changed[i] || *weak || row_pairs.iter().any(|p| changed[p.j as usize])) {
@@ -632,7 +630,7 @@ impl Simulation {
                     };
                     *weak |= new > 0.0 && degradation >= BOND_DELETION_DAMAGE;
                     *row_changed |= new != *bond;
-                    *fractured |= new == 0.0;
+                    *loose |= new == 0.0;
                     *bond = new;
                 }
             });
@@ -644,14 +642,14 @@ impl Simulation {
     fn detach_deleted(&mut self) {
         let active = &self.active;
         let pairs = &self.pairs;
-        (&mut self.bonds, &mut self.row_changed, &mut self.fractured).into_par_iter().enumerate().for_each(
-            |(i, (row, row_changed, fractured))| {
+        (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
+            |(i, (row, row_changed, loose))| {
                 *row_changed = false;
                 for (bond, p) in row.iter_mut().zip(pairs.of(i)) {
                     if *bond != 0.0 && !(active[i] && active[p.j as usize]) {
                         *bond = 0.0;
                         *row_changed = true;
-                        *fractured = true;
+                        *loose = true;
                     }
                 }
             },
@@ -683,6 +681,8 @@ impl Simulation {
         for i in 0..self.active.len() {
             if self.row_changed[i] {
                 self.deletions.degenerate += 1;
+                // Its bonds go in the next bond update; it is loose from now.
+                self.loose[i] = true;
                 self.active[i] = false;
                 self.pk1_corrected[i] = Mat3::ZERO;
             }
@@ -768,8 +768,7 @@ impl Simulation {
         let Some(law) = &self.collision else {
             return;
         };
-        let (active, fractured) = (&self.active, &self.fractured);
-        self.loose.par_iter_mut().enumerate().for_each(|(i, l)| *l = fractured[i] || !active[i]);
+        let active = &self.active;
         self.any_loose = self.loose.iter().any(|&l| l);
         let (pairs, bonds) = (&self.pairs, &self.bonds);
         let bonded = |a: usize, b: usize| {
@@ -1015,7 +1014,7 @@ mod tests {
             setup.body.velocity.push([0.0, 0.0, -50.0]);
         }
         let mut sim = Simulation::new(setup).unwrap();
-        sim.fractured[block..].iter_mut().for_each(|f| *f = true);
+        sim.loose[block..].iter_mut().for_each(|l| *l = true);
         let p0 = sim.momentum()[2];
         let (mut closest, mut momentum_error, mut energy_error) = (f64::INFINITY, 0.0f64, 0.0f64);
         let cube_velocity = |sim: &Simulation| sim.velocity[block..].iter().map(|v| v[2]).sum::<f64>() / 8.0;
