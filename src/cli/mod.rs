@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand. Exit codes: 0 all ok, 1 a run failed (its result is
 //! still written), 2 bad input or an I/O error.
 
+mod convergence;
 mod export;
 mod fields;
 mod plan;
@@ -44,6 +45,8 @@ enum Command {
     Report(report::Args),
     /// Residual velocities of a campaign against a perforation experiment, into a Markdown file.
     Validate(validate::Args),
+    /// Speed against error of a campaign that varies spacing, time step and kernel, into a Markdown file.
+    Convergence(convergence::Args),
 }
 
 /// What a command ended with.
@@ -65,6 +68,7 @@ pub fn main() -> ExitCode {
         Command::Slurm(args) => slurm::run(args),
         Command::Report(args) => report::run(args),
         Command::Validate(args) => validate::run(args),
+        Command::Convergence(args) => convergence::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

@@ -1,9 +1,12 @@
 //! Output files: pictures of per-particle fields, the time-history table, the campaign tables
-//! (CSV, Parquet), ParaView frames (`vtk`) and the campaign report (`report`, drawn by `plot`).
+//! (CSV, Parquet), ParaView frames (`vtk`), the campaign report (`report`, drawn by `plot`) and the
+//! generated sections of the validation and speed/accuracy documents (`validation`, `convergence`).
 //! Does not compute physics.
 
+pub mod convergence;
 pub mod field_map;
 pub mod history;
+pub mod markdown;
 #[cfg(feature = "parquet")]
 pub mod parquet;
 pub mod plot;

@@ -444,3 +444,84 @@ pub fn xy_chart(path: &Path, size: (u32, u32), title: &str, axes: (&str, &str), 
         .map_err(drawing)?;
     root.present().map_err(drawing)
 }
+
+/// One named series of points, each with its own label drawn beside it.
+pub struct LabelledSeries {
+    pub label: String,
+    pub colour: RGBColor,
+    pub points: Vec<(f64, f64, String)>,
+}
+
+/// Labelled points on logarithmic axes (costs against errors spanning decades), with a legend and a
+/// dashed horizontal line at `threshold` (value, legend text).
+pub fn log_log_chart(
+    path: &Path,
+    size: (u32, u32),
+    title: &str,
+    axes: (&str, &str),
+    series: &[LabelledSeries],
+    threshold: (f64, &str),
+) -> Result<()> {
+    let root = canvas(path, size)?;
+    let positive = |f: fn(&(f64, f64, String)) -> f64| {
+        range(series.iter().flat_map(|s| s.points.iter().map(f)).filter(|v| *v > 0.0), 0.0)
+    };
+    // Half a decade of room either side, so that no point sits on an axis and the labels fit.
+    let (x0, x1) = positive(|p| p.0);
+    let (y0, y1) = positive(|p| p.1);
+    let (y0, y1) = (y0.min(threshold.0), y1.max(threshold.0));
+    let widen = |(lo, hi): (f64, f64)| (lo / 3.0, hi * 3.0);
+    let ((x0, x1), (y0, y1)) = (widen((x0, x1)), widen((y0, y1)));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(drawing)?;
+    chart
+        .configure_mesh()
+        .x_desc(axes.0)
+        .y_desc(axes.1)
+        .x_label_formatter(&|v| trimmed(*v))
+        .y_label_formatter(&|v| trimmed(*v))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(drawing)?;
+    for s in series {
+        let colour = s.colour;
+        let inside = || s.points.iter().filter(|p| p.0 > 0.0 && p.1 > 0.0);
+        chart
+            .draw_series(inside().map(|p| Circle::new((p.0, p.1), 6, colour.filled())))
+            .map_err(drawing)?
+            .label(&s.label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 6, colour.filled()));
+        chart
+            .draw_series(inside().map(|p| {
+                EmptyElement::at((p.0, p.1))
+                    + Text::new(p.2.clone(), (9, -6), ("sans-serif", 13).into_font().color(&colour))
+            }))
+            .map_err(drawing)?;
+    }
+    let grey = RGBColor(90, 90, 90);
+    chart
+        .draw_series(DashedLineSeries::new([(x0, threshold.0), (x1, threshold.0)], 8, 5, grey.stroke_width(2)))
+        .map_err(drawing)?
+        .label(threshold.1)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(drawing)?;
+    root.present().map_err(drawing)
+}
+
+/// A tick value with at most three decimals and no trailing zeros (log axes tick at 0.3, 1, 3000).
+fn trimmed(v: f64) -> String {
+    let text = format!("{v:.3}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
+}

@@ -6,7 +6,7 @@
 
 use super::plot::{self, Mark, XySeries};
 use super::summary::{self, Row};
-use crate::campaign::store::{read_plan, write_atomically};
+use crate::campaign::store::read_plan;
 use crate::stats::ballistic::{self, RechtIpson};
 use anyhow::{Context, Result, bail};
 use std::collections::BTreeMap;
@@ -369,15 +369,5 @@ pub fn write_validation(
     )?;
     let _ = write!(md, "\n![Residual against striking velocity]({picture_link})\n\n{END}");
 
-    let old = match std::fs::read_to_string(markdown) {
-        Ok(text) => text,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", markdown.display())),
-    };
-    let text = match (old.find(BEGIN), old.find(END)) {
-        (Some(b), Some(e)) if e > b => format!("{}{md}{}", &old[..b], &old[e + END.len()..]),
-        (None, None) => format!("{old}{}{md}\n", if old.is_empty() { "" } else { "\n" }),
-        _ => bail!("{}: the markers {BEGIN:?} and {END:?} must both be there, in this order", markdown.display()),
-    };
-    write_atomically(markdown, text.as_bytes())
+    super::markdown::write_section(markdown, BEGIN, END, &md)
 }

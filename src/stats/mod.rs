@@ -5,6 +5,7 @@
 //! Kolmogorov-Smirnov p-values. Pure functions; no I/O.
 
 pub mod ballistic;
+pub mod richardson;
 
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};

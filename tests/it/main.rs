@@ -4,6 +4,7 @@ mod campaign;
 mod cli;
 mod concrete;
 mod contact;
+mod convergence;
 mod determinism;
 mod elastic;
 mod heterogeneity;

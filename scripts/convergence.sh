@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Speed against error on the paper target (issue 6): runs campaigns/convergence-paper.toml (five
+# spacings from 10 to 2.5 mm, three time-step factors, both kernels) as two one-thread shards at
+# once, so that each run's wall time is one core's cost, then writes the table, the Richardson
+# estimate and the picture into docs/SPEED_VS_ERROR.md. Resumable: rerun it after an interruption
+# and only the missing runs run. About 80 min on 2 cores, most of it the 2.5 mm run (648,000
+# particles, 3 GB).
+# Usage: scripts/convergence.sh [--report-only]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --locked --quiet
+bin=target/release/heterosph
+campaign=campaigns/convergence-paper.toml
+dir=results/convergence-paper
+if [ "${1:-}" != "--report-only" ]; then
+  "$bin" submit "$campaign" --threads 1 --shard 0/2 &
+  first=$!
+  "$bin" submit "$campaign" --threads 1 --shard 1/2
+  wait "$first"
+fi
+"$bin" status "$dir"
+"$bin" convergence "$dir" --out docs/SPEED_VS_ERROR.md --picture docs/images/speed-vs-error.png
