@@ -5,10 +5,13 @@
 # tests (`cargo test --release -- stability`).
 # Usage: scripts/hard-cases.sh [--table-only] [NAME...]
 #   --table-only  print the table of the runs already under results/hard/, running nothing
-# HARD_CASES_OUT=DIR puts the runs in DIR instead of results/hard.
+# HARD_CASES_OUT=DIR puts the runs in DIR instead of results/hard; HARD_CASES_THREADS=N runs each
+# on N threads (default: all cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${HARD_CASES_OUT:-results/hard}
+threads=()
+[ -n "${HARD_CASES_THREADS:-}" ] && threads=(--threads "$HARD_CASES_THREADS")
 table_only=false
 if [ "${1:-}" = "--table-only" ]; then table_only=true; shift; fi
 names=("$@")
@@ -22,7 +25,7 @@ if ! $table_only; then
     scene=campaigns/scenes/hard/$name.toml
     [ -f "$scene" ] || { echo "no scene $scene" >&2; exit 2; }
     # A run that diverges still writes its result.json (the reason is recorded there); go on.
-    target/release/heterosph simulate "$scene" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2
+    target/release/heterosph simulate "$scene" "${threads[@]}" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2
   done
 fi
 python3 - "$out" "${names[@]}" <<'PY'

@@ -19,12 +19,14 @@ pub const MAX_PARTICLES: usize = 20_000_000;
 /// A scene file that cannot be used, with the file, the key and what was expected.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    #[error("{path}: cannot read the scene file: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    // The causes are in the messages, not marked as sources: an error chain printed in full
+    // (`{:#}`) would name them twice.
+    #[error("{path}: cannot read the scene file: {cause}")]
+    Io { path: PathBuf, cause: std::io::Error },
     #[error("{path}: {message}")]
     Parse { path: PathBuf, message: String },
-    #[error("{path}: {source}")]
-    Invalid { path: PathBuf, source: Invalid },
+    #[error("{path}: {invalid}")]
+    Invalid { path: PathBuf, invalid: Invalid },
 }
 
 /// One rejected value: `[numerics] kappa = 3: must be within [0.75, 2]`.
@@ -84,7 +86,7 @@ pub struct Scene {
 impl Scene {
     /// Reads, parses and validates a scene file; every error names the file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|cause| SceneError::Io { path: path.into(), cause })?;
         Scene::parse(&text, path)
     }
 
@@ -93,7 +95,7 @@ impl Scene {
         let file: SceneFile =
             toml::from_str(text).map_err(|e| SceneError::Parse { path: path.into(), message: e.to_string() })?;
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        Scene::validate(file, &stem).map_err(|source| SceneError::Invalid { path: path.into(), source })
+        Scene::validate(file, &stem).map_err(|invalid| SceneError::Invalid { path: path.into(), invalid })
     }
 
     /// Validates a parsed file; `default_name` names the scene when the file does not.

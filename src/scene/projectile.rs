@@ -54,11 +54,20 @@ pub struct ContactFile {
     /// bounce; 0 is elastic, as LAMMPS SMD's Hertz contact).
     #[serde(default = "one")]
     pub particle_damping_ratio: f64,
+    /// Coulomb friction coefficient between touching loose particles (default 0: frictionless debris).
+    #[serde(default)]
+    pub particle_friction: f64,
 }
 
 impl Default for ContactFile {
     fn default() -> Self {
-        ContactFile { penalty_factor: 1.0, friction: 0.0, particles: true, particle_damping_ratio: 1.0 }
+        ContactFile {
+            penalty_factor: 1.0,
+            friction: 0.0,
+            particles: true,
+            particle_damping_ratio: 1.0,
+            particle_friction: 0.0,
+        }
     }
 }
 
@@ -85,9 +94,13 @@ pub fn collision_law(
     if !(0.0..=1.0).contains(&damping_ratio) {
         return Err(invalid("[contact] particle_damping_ratio", damping_ratio, "must be within [0, 1]"));
     }
+    let friction = contact.particle_friction;
+    if !(friction.is_finite() && friction >= 0.0) {
+        return Err(invalid("[contact] particle_friction", friction, "must be zero or positive, and finite"));
+    }
     let dx = lattice.spacing;
     let frequency = (contact.penalty_factor * material.bulk_modulus / material.density).sqrt() / dx;
-    Ok(Some(CollisionLaw { radius: 0.5 * dx, frequency, damping_ratio }))
+    Ok(Some(CollisionLaw { radius: 0.5 * dx, frequency, damping_ratio, friction }))
 }
 
 fn check_penalty(contact: &ContactFile) -> Result<(), Invalid> {

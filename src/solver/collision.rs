@@ -12,9 +12,11 @@
 //! reduced mass and w the projectile contact's angular frequency: every touching pair oscillates at
 //! w, which the time step already resolves. A dashpot at a fraction zeta of critical damping makes
 //! the collisions inelastic, as between concrete fragments (LAMMPS's Hertz contact is elastic); the
-//! force never pulls. No friction.
+//! force never pulls. Optional Coulomb friction mu |F_n| opposes the tangential slip; below the slip
+//! speed at which it would exceed the pair's critical viscous damping it is that damping instead
+//! (regularised Coulomb: an explicit step cannot integrate a stiffer stick).
 
-use super::tensor::{Vec3, dot, scale, sub};
+use super::tensor::{Vec3, add, dot, scale, sub};
 use rayon::prelude::*;
 
 /// The particle-particle penalty contact.
@@ -26,6 +28,8 @@ pub struct CollisionLaw {
     pub frequency: f64,
     /// Dashpot as a fraction zeta of critical damping (0 elastic, 1 critical).
     pub damping_ratio: f64,
+    /// Coulomb friction coefficient mu (0: frictionless).
+    pub friction: f64,
 }
 
 /// Cells further than this from the origin (in cells, per axis) are out of reach: a particle there is
@@ -51,7 +55,8 @@ impl CollisionLaw {
 
     /// The force on particle a from b (N) at separation d = x_b - x_a and relative velocity
     /// u = v_b - v_a, touching below `touch` (m): k overlap + c approach speed, c = 2 zeta w m_ab,
-    /// along the line of centres and never attractive; zero when apart.
+    /// along the line of centres and never attractive, plus the friction along the slip of b
+    /// relative to a, min(mu |F_n|, 2 w m_ab |slip|); zero when apart.
     pub fn force(&self, d: Vec3, u: Vec3, mass_a: f64, mass_b: f64, touch: f64) -> Vec3 {
         let distance = dot(d, d).sqrt();
         let overlap = touch - distance;
@@ -60,8 +65,19 @@ impl CollisionLaw {
         }
         let reduced = mass_a * mass_b / (mass_a + mass_b);
         let approach = -dot(u, d) / distance;
-        let push = self.frequency * reduced * (self.frequency * overlap + 2.0 * self.damping_ratio * approach);
-        scale(-push.max(0.0) / distance, d)
+        let push =
+            (self.frequency * reduced * (self.frequency * overlap + 2.0 * self.damping_ratio * approach)).max(0.0);
+        let normal = scale(-push / distance, d);
+        if self.friction == 0.0 || push == 0.0 {
+            return normal;
+        }
+        let slip = sub(u, scale(dot(u, d) / (distance * distance), d));
+        let speed = dot(slip, slip).sqrt();
+        if speed == 0.0 {
+            return normal;
+        }
+        let drag = (self.friction * push).min(2.0 * self.frequency * reduced * speed);
+        add(normal, scale(drag / speed, slip))
     }
 }
 
@@ -146,7 +162,7 @@ impl Collisions {
 mod tests {
     use super::*;
 
-    const LAW: CollisionLaw = CollisionLaw { radius: 0.5, frequency: 2.0, damping_ratio: 0.5 };
+    const LAW: CollisionLaw = CollisionLaw { radius: 0.5, frequency: 2.0, damping_ratio: 0.5, friction: 0.0 };
 
     #[test]
     fn force_is_a_spring_and_dashpot_on_the_reduced_mass_that_never_pulls() {
@@ -157,6 +173,20 @@ mod tests {
         assert_eq!(LAW.force(at, [-0.5, 0.3, 0.0], 1.0, 3.0, 1.0), [-1.5, 0.0, 0.0]);
         assert_eq!(LAW.force(at, [1.0, 0.0, 0.0], 1.0, 3.0, 1.0), [0.0; 3]);
         assert_eq!(LAW.force([1.0, 0.0, 0.0], [-5.0, 0.0, 0.0], 1.0, 3.0, 1.0), [0.0; 3]);
+    }
+
+    #[test]
+    fn friction_opposes_the_slip_with_coulomb_force_or_critical_damping_when_slow() {
+        // The pair above at rest: normal 0.75 N. With mu 0.4 and b sliding at 1 m/s along +y the
+        // Coulomb drag 0.3 N pulls a along +y; at 0.01 m/s critical damping 2 w m_ab |slip| = 0.03 N
+        // is the smaller. Approach does not count as slip, and a separated pair has no friction.
+        let law = CollisionLaw { friction: 0.4, ..LAW };
+        let at = [0.75, 0.0, 0.0];
+        let close = |f: Vec3, g: [f64; 3]| (0..3).all(|k| (f[k] - g[k]).abs() < 1e-12);
+        assert!(close(law.force(at, [0.0, 1.0, 0.0], 1.0, 3.0, 1.0), [-0.75, 0.3, 0.0]));
+        assert!(close(law.force(at, [0.0, 0.01, 0.0], 1.0, 3.0, 1.0), [-0.75, 0.03, 0.0]));
+        assert!(close(law.force(at, [-0.5, 0.0, 0.0], 1.0, 3.0, 1.0), [-1.5, 0.0, 0.0]));
+        assert_eq!(law.force([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], 1.0, 3.0, 1.0), [0.0; 3]);
     }
 
     #[test]
