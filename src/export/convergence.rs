@@ -33,6 +33,10 @@ struct Run {
     stop: String,
     residual_m_s: f64,
     damaged_fraction: f64,
+    /// The damaged volume per spacing, N dx^3 D_frac / dx (m^2): a crack band is one spacing wide, so
+    /// the damaged fraction falls with the spacing by construction, and this, the crack area it
+    /// stands for, is what can converge.
+    band_area_m2: f64,
     /// The crack-symmetry index smoothed over the projectile's radius: the particle-level index
     /// counts particles, so it changes with the spacing by construction.
     asymmetry: f64,
@@ -81,17 +85,21 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
                 .and_then(|v| v.as_f64())
                 .with_context(|| format!("{}: no number at {pointer}", path.display()))
         };
+        let (particles, damaged_fraction) =
+            (number("/summary/discretisation/particles")?, number("/metrics/damage/damaged_fraction_1")?);
+        let spacing_m = scene.lattice.spacing;
         runs.push(Run {
-            spacing_m: scene.lattice.spacing,
+            spacing_m,
             dt_safety: scene.numerics.dt_safety,
             kernel: scene.numerics.kernel,
-            particles: number("/summary/discretisation/particles")? as u64,
+            particles: particles as u64,
             steps: number("/summary/steps")? as u64,
             threads: number("/summary/threads")? as u64,
             wall_s: number("/summary/wall_time_s")?,
             stop: r.pointer("/summary/stop_reason/kind").and_then(|v| v.as_str()).unwrap_or("unknown").to_string(),
             residual_m_s: number("/metrics/projectile/residual_velocity_m_s")?,
-            damaged_fraction: number("/metrics/damage/damaged_fraction_1")?,
+            damaged_fraction,
+            band_area_m2: damaged_fraction * particles * spacing_m * spacing_m,
             asymmetry: number("/metrics/coarse_asymmetry_index")?,
             energy_error: number("/summary/max_relative_energy_error")?,
         });
@@ -149,14 +157,14 @@ pub fn write_convergence(dir: &Path, markdown: &Path, picture: &Path, picture_li
         reference.label()
     );
     md += "| spacing (mm) | kernel | dt factor C | particles | steps | threads | wall (s) | particle-steps/s | \
-           V_r (m/s) | V_r error | damaged fraction | its error | asymmetry (smoothed) | its difference | \
+           V_r (m/s) | V_r error | damaged fraction | its error | damaged volume / spacing (m^2) | its error | asymmetry (smoothed) | its difference | \
            max energy error / E0 | stop | on the front |\n";
-    md += &"|---".repeat(17);
+    md += &"|---".repeat(19);
     md += "|\n";
     for r in &runs {
         let _ = writeln!(
             md,
-            "| {:.3} | {} | {} | {} | {} | {} | {:.1} | {:.3e} | {:.2} | {} | {:.4} | {} | {:.4} | {:+.4} | {:.1e} | {} | {} |",
+            "| {:.3} | {} | {} | {} | {} | {} | {:.1} | {:.3e} | {:.2} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {:+.4} | {:.1e} | {} | {} |",
             1e3 * r.spacing_m,
             kernel_name(r.kernel),
             r.dt_safety,
@@ -169,6 +177,8 @@ pub fn write_convergence(dir: &Path, markdown: &Path, picture: &Path, picture_li
             percent(relative(r.residual_m_s, reference.residual_m_s)),
             r.damaged_fraction,
             percent(relative(r.damaged_fraction, reference.damaged_fraction)),
+            r.band_area_m2,
+            percent(relative(r.band_area_m2, reference.band_area_m2)),
             r.asymmetry,
             r.asymmetry - reference.asymmetry,
             r.energy_error,
@@ -187,9 +197,10 @@ pub fn write_convergence(dir: &Path, markdown: &Path, picture: &Path, picture_li
     } else {
         md += "| quantity | values, finest first | order p | value at zero spacing | finest run's error |\n";
         md += "|---|---|---|---|---|\n";
-        let quantities: [(&str, Quantity); 3] = [
+        let quantities: [(&str, Quantity); 4] = [
             ("V_r (m/s)", |r| r.residual_m_s),
             ("damaged fraction", |r| r.damaged_fraction),
+            ("damaged volume / spacing (m^2)", |r| r.band_area_m2),
             ("asymmetry (smoothed)", |r| r.asymmetry),
         ];
         for (k, (name, get)) in quantities.iter().enumerate() {

@@ -60,7 +60,9 @@ fn convergence_writes_the_speed_accuracy_table_between_its_markers() {
     assert!(text.contains("| 10.000 | cubic spline | 0.2 | 600 |"), "{text}");
     // The three cubic-spline spacings at C 0.1 are a factor 2 apart: a Richardson row for each
     // quantity, an estimate or the reason there is none.
-    for quantity in ["| V_r (m/s) |", "| damaged fraction |", "| asymmetry (smoothed) |"] {
+    for quantity in
+        ["| V_r (m/s) |", "| damaged fraction |", "| damaged volume / spacing (m^2) |", "| asymmetry (smoothed) |"]
+    {
         assert!(text.contains(quantity), "no Richardson row {quantity:?} in\n{text}");
     }
     assert!(text.contains("Converged residual velocity:"), "{text}");
