@@ -1,35 +1,35 @@
-//! Richardson extrapolation (Roache 1998, the grid convergence index method): from a quantity
-//! computed at three spacings a constant ratio r apart, its observed order of convergence p and its
-//! estimated value at zero spacing. Only where the three values converge monotonically; otherwise
-//! the reason why not, since an extrapolation of oscillating or diverging values means nothing.
+//! Richardson extrapolation (Roache 1998; the grid convergence index procedure of Celik et al. 2008,
+//! J. Fluids Eng. 130, 078001, for spacing ratios that differ): from a quantity computed at three
+//! spacings, its observed order of convergence p and its estimated value at zero spacing. Only where
+//! the three values converge monotonically; otherwise the reason why not, since an extrapolation of
+//! oscillating or diverging values means nothing.
 
 use serde::Serialize;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Richardson {
-    /// The spacing ratio h2/h1 = h3/h2.
+    /// The spacing ratio of the two finest, h2/h1.
     pub ratio: f64,
     /// Observed order p.
     pub order: f64,
-    /// The value at zero spacing, f1 + (f1 - f2) / (r^p - 1).
+    /// The value at zero spacing, f1 + (f1 - f2) / (r^p - 1), r = h2/h1.
     pub extrapolated: f64,
 }
 
-/// Ratios of successive spacings equal to this relative tolerance count as one ratio (the spacings
-/// come from decimal scene files).
-const RATIO_TOLERANCE: f64 = 1e-6;
+/// The fixed-point iteration for p stops when a step changes it by less than this.
+const ORDER_TOLERANCE: f64 = 1e-12;
+const MAX_ITERATIONS: usize = 200;
 
 /// `points` are (spacing, value), finest first. The differences e21 = f2 - f1 and e32 = f3 - f2 must
-/// have one sign and shrink towards the finest spacing.
+/// have one sign and give a positive order. With ratios r21 = h2/h1 and r32 = h3/h2, p
+/// solves |e32 / e21| = r21^p (r32^p - 1) / (r21^p - 1) (f = f0 + C h^p), by Celik's iteration
+/// p = ln(|e32 / e21| (r21^p - 1) / (r32^p - 1)) / ln r21.
 pub fn extrapolate(points: [(f64, f64); 3]) -> Result<Richardson, String> {
     let [(h1, f1), (h2, f2), (h3, f3)] = points;
     if !(points.iter().all(|(h, f)| h.is_finite() && *h > 0.0 && f.is_finite()) && h1 < h2 && h2 < h3) {
         return Err(format!("needs three finite values at growing spacings; got {points:?}"));
     }
-    let ratio = h2 / h1;
-    if ((h3 / h2) / ratio - 1.0).abs() > RATIO_TOLERANCE {
-        return Err(format!("the spacing ratios differ ({:.6} and {:.6})", ratio, h3 / h2));
-    }
+    let (ratio, r32) = (h2 / h1, h3 / h2);
     let (e21, e32) = (f2 - f1, f3 - f2);
     if e21 == 0.0 {
         return Err("the two finest values are equal: no order to observe".into());
@@ -37,11 +37,22 @@ pub fn extrapolate(points: [(f64, f64); 3]) -> Result<Richardson, String> {
     if e21.signum() != e32.signum() {
         return Err(format!("not monotone (f2 - f1 = {e21:.4}, f3 - f2 = {e32:.4})"));
     }
-    if e32.abs() <= e21.abs() {
-        return Err(format!("not converging (f2 - f1 = {e21:.4}, f3 - f2 = {e32:.4})"));
+    let step = |p: f64| ((e32 / e21) * (ratio.powf(p) - 1.0) / (r32.powf(p) - 1.0)).ln() / ratio.ln();
+    let not_converging = || format!("not converging (f2 - f1 = {e21:.4}, f3 - f2 = {e32:.4})");
+    // From p = 1; with equal ratios the first step is the answer.
+    let mut order = 1.0;
+    for _ in 0..MAX_ITERATIONS {
+        let next = step(order);
+        // A non-positive order: the differences do not shrink as fast as the spacings.
+        if !(next.is_finite() && next > 0.0) {
+            return Err(not_converging());
+        }
+        if (next - order).abs() < ORDER_TOLERANCE {
+            return Ok(Richardson { ratio, order: next, extrapolated: f1 - e21 / (ratio.powf(next) - 1.0) });
+        }
+        order = next;
     }
-    let order = (e32 / e21).ln() / ratio.ln();
-    Ok(Richardson { ratio, order, extrapolated: f1 - e21 / (ratio.powf(order) - 1.0) })
+    Err(format!("the order iteration did not settle in {MAX_ITERATIONS} steps (p = {order:.4})"))
 }
 
 #[cfg(test)]
@@ -60,14 +71,23 @@ mod tests {
     }
 
     #[test]
-    fn oscillating_diverging_or_unevenly_spaced_values_are_refused() {
+    fn unequal_spacing_ratios_give_the_order_and_limit_back_too() {
+        // The spacings of the paper study, 2.5, 25/7 and 5 mm (ratios 1.43 and 1.4), on
+        // f = 480 - 30 h^1.3 (h in cm): the iteration recovers p and f(0) to round-off.
+        let f = |h: f64| 480.0 - 30.0 * h.powf(1.3);
+        let r = extrapolate([0.25, 2.5 / 7.0, 0.5].map(|h| (h, f(h)))).unwrap();
+        assert!((r.order - 1.3).abs() < 1e-9, "{r:?}");
+        assert!((r.extrapolated - 480.0).abs() < 1e-9, "{r:?}");
+    }
+
+    #[test]
+    fn oscillating_or_diverging_values_are_refused() {
         let not = |points, why: &str| {
             let e = extrapolate(points).unwrap_err();
             assert!(e.contains(why), "{e}");
         };
         not([(1.0, 1.0), (2.0, 2.0), (4.0, 1.5)], "not monotone");
         not([(1.0, 1.0), (2.0, 2.0), (4.0, 2.5)], "not converging");
-        not([(1.0, 1.0), (2.0, 2.0), (3.0, 4.0)], "ratios differ");
         not([(1.0, 1.0), (1.0, 2.0), (4.0, 4.0)], "growing spacings");
         not([(1.0, 1.0), (2.0, 1.0), (4.0, 4.0)], "equal");
     }
