@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
 # Validation against Hanchak et al. (1992), issue 9. By default runs the homogeneous sweep
-# campaigns/hanchak1992-homogeneous.toml (7 striking velocities), the finer convergence check
+# campaigns/hanchak1992-friction.toml (7 striking velocities, the model of record), the finer convergence check
 # campaigns/hanchak1992-fine.toml and the 4-seed scatter at 434 m/s campaigns/hanchak1992-scatter.toml,
 # then writes the comparison into docs/VALIDATION.md (between its markers) and
 # docs/images/validation-hanchak1992.png. --full runs campaigns/hanchak1992.toml instead of the
 # homogeneous sweep (the random field x 8 seeds at every velocity too, 63 simulations) and compares
 # that. Interrupted, it resumes where it stopped. Cost on 2 cores (2026-12-15, with particle contact):
-# ~35 min for the homogeneous sweep, ~40 min for the fine check, ~20 min for the scatter, ~5 h more for
+# ~1 h for the homogeneous sweep (with debris friction, 2026-12-16), ~40 min for the fine check, ~20 min for the scatter, ~5 h more for
 # --full. --compare-only writes the comparison from what is committed, running nothing.
 # Usage: scripts/validate-hanchak.sh [--full] [--compare-only] [--threads N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 compare_only=false
-main=hanchak1992-homogeneous
+main=hanchak1992-friction
 threads=$(nproc)
 while [ $# -gt 0 ]; do
   case "$1" in
