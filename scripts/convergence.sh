@@ -3,7 +3,7 @@
 # spacings from 10 to 2.5 mm, three time-step factors, both kernels) as two one-thread shards at
 # once, so that each run's wall time is one core's cost, then writes the table, the Richardson
 # estimate and the picture into docs/SPEED_VS_ERROR.md. Resumable: rerun it after an interruption
-# and only the missing runs run. About 80 min on 2 cores, most of it the 2.5 mm run (648,000
+# and only the missing runs run. About 90 min on 2 cores, most of it the 2.5 mm run (648,000
 # particles, 3 GB).
 # Usage: scripts/convergence.sh [--report-only]
 set -euo pipefail
