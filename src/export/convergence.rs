@@ -191,7 +191,7 @@ pub fn write_convergence(dir: &Path, markdown: &Path, picture: &Path, picture_li
     let series = spacing_series(&runs, &reference);
     let mut converged_residual = (reference.residual_m_s, "the finest run (no Richardson estimate)".to_string());
     md += "\nRichardson extrapolation to zero spacing from the three finest spacings with the reference's \
-           kernel and time-step factor (Roache's observed order p; only where the three converge monotonically):\n\n";
+           kernel and time-step factor (the observed order p of Celik et al. 2008; only where the three converge monotonically):\n\n";
     if series.len() < 3 {
         let _ = writeln!(md, "- not possible: {} spacing(s) with those settings have results", series.len());
     } else {

@@ -65,8 +65,13 @@ fn convergence_writes_the_speed_accuracy_table_between_its_markers() {
     {
         assert!(text.contains(quantity), "no Richardson row {quantity:?} in\n{text}");
     }
-    assert!(text.contains("Converged residual velocity:"), "{text}");
-    assert!(text.contains("The cheapest run within 2 % of it") || text.contains("No run is within 2 %"), "{text}");
+    // Refining 20 -> 10 -> 5 mm raises V_r by shrinking steps here, so the estimate exists, serves as
+    // the converged value, and the finest run is the only one within 2 % of it.
+    let vr_row = text.lines().find(|l| l.starts_with("| V_r (m/s) |")).unwrap();
+    assert!(!vr_row.contains("no estimate"), "{vr_row}");
+    assert!(text.contains("m/s (the Richardson estimate)"), "{text}");
+    assert!(text.contains("The cheapest run within 2 % of it: 5.000 mm, cubic spline, C 0.1**"), "{text}");
+    assert!(text.contains("runs within it: 1 of 5."), "{text}");
     let file = std::fs::File::open(dir.join("front.png")).unwrap();
     let info = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap().info().clone();
     assert_eq!((info.width, info.height), convergence::PLOT_SIZE);
