@@ -46,6 +46,12 @@ pub struct ContactFile {
     /// Coulomb friction coefficient between projectile and particles (default 0).
     #[serde(default)]
     pub friction: f64,
+    /// A particle touches the projectile when its centre comes within this many spacings of the
+    /// surface, in [0, 1] (default 0.5, the sphere filling a lattice cell). With 0.5 a rod of radius a
+    /// clears a hole of a + dx/2 in the particle centres, and so displaces the mass of that larger
+    /// cross-section; 0 displaces the rod's own.
+    #[serde(default = "half")]
+    pub radius_spacings: f64,
     /// Whether loose particles (deleted, or with a broken bond) touch each other and the body, with
     /// the same penalty per unit mass (default true; false lets debris pass through matter).
     #[serde(default = "yes")]
@@ -64,6 +70,7 @@ impl Default for ContactFile {
         ContactFile {
             penalty_factor: 1.0,
             friction: 0.0,
+            radius_spacings: 0.5,
             particles: true,
             particle_damping_ratio: 1.0,
             particle_friction: 0.0,
@@ -73,6 +80,10 @@ impl Default for ContactFile {
 
 fn one() -> f64 {
     1.0
+}
+
+fn half() -> f64 {
+    0.5
 }
 
 fn yes() -> bool {
@@ -121,6 +132,8 @@ pub struct ProjectileSpec {
     pub standoff: f64,
     pub penalty_factor: f64,
     pub friction: f64,
+    /// The particles' contact radius in spacings.
+    pub radius_spacings: f64,
 }
 
 pub fn validate(p: &ProjectileFile, contact: &ContactFile, lattice: &Lattice) -> Result<ProjectileSpec, Invalid> {
@@ -171,6 +184,9 @@ pub fn validate(p: &ProjectileFile, contact: &ContactFile, lattice: &Lattice) ->
     if !(contact.friction.is_finite() && contact.friction >= 0.0) {
         return Err(invalid("[contact] friction", contact.friction, "must be zero or positive, and finite"));
     }
+    if !(0.0..=1.0).contains(&contact.radius_spacings) {
+        return Err(invalid("[contact] radius_spacings", contact.radius_spacings, "must be within [0, 1] spacings"));
+    }
     Ok(ProjectileSpec {
         shape,
         mass,
@@ -180,12 +196,13 @@ pub fn validate(p: &ProjectileFile, contact: &ContactFile, lattice: &Lattice) ->
         standoff: p.standoff_m,
         penalty_factor: contact.penalty_factor,
         friction: contact.friction,
+        radius_spacings: contact.radius_spacings,
     })
 }
 
 impl ProjectileSpec {
     /// The projectile with its tip on the front face at the aim point (less the standoff), and the
-    /// contact law for particles of radius spacing / 2 on this lattice and material.
+    /// contact law for particles of the contact radius on this lattice and material.
     pub fn build(&self, lattice: &Lattice, material: &LinearElastic) -> (Projectile, ContactLaw) {
         let dx = lattice.spacing;
         let (sin, cos) = self.obliquity_rad.sin_cos();
@@ -197,7 +214,7 @@ impl ProjectileSpec {
         let projectile =
             Projectile { shape: self.shape, mass: self.mass, axis, tip, velocity: axis.map(|c| self.speed * c) };
         let contact = ContactLaw {
-            particle_radius: 0.5 * dx,
+            particle_radius: self.radius_spacings * dx,
             stiffness: self.penalty_factor * material.bulk_modulus * dx,
             reference_mass: material.density * dx * dx * dx,
             friction: self.friction,

@@ -995,10 +995,34 @@ mod tests {
     /// the cube has bounced or passed: returns the cube's mean z velocity, the closest approach of a
     /// cube particle to a block particle (m), and the worst momentum and energy errors.
     fn drop_cube(particle_contact: bool, damping_ratio: f64, dt_safety: f64) -> (f64, f64, f64, f64) {
+        let d = drop_cube_sliding(particle_contact, damping_ratio, 0.0, 0.0, dt_safety);
+        (d.velocity[2], d.closest, d.momentum_error, d.energy_error)
+    }
+
+    /// What `drop_cube_sliding` measures at the end.
+    struct Drop {
+        /// The cube's mean velocity (m/s).
+        velocity: Vec3,
+        closest: f64,
+        momentum_error: f64,
+        energy_error: f64,
+        /// Energy booked to contact (J).
+        contact_j: f64,
+    }
+
+    /// `drop_cube` with the cube also moving along x at `lateral` m/s and debris friction `friction`.
+    fn drop_cube_sliding(
+        particle_contact: bool,
+        damping_ratio: f64,
+        friction: f64,
+        lateral: f64,
+        dt_safety: f64,
+    ) -> Drop {
         let text = format!(
             "[block]\nsize_m = [0.05, 0.05, 0.05]\nspacing_m = 0.01\n\
              [material]\ndensity_kg_m3 = 2207.0\nbulk_modulus_pa = 14.15e9\nshear_modulus_pa = 12.92e9\n\
              [contact]\nparticles = {particle_contact}\nparticle_damping_ratio = {damping_ratio}\n\
+             particle_friction = {friction}\n\
              [numerics]\nend_time_s = 1e-3\ndt_safety = {dt_safety}\n"
         );
         let scene = Scene::parse(&text, std::path::Path::new("cube.toml")).unwrap();
@@ -1011,13 +1035,17 @@ mod tests {
             setup.body.mass.push(cell_mass);
             setup.body.volume.push(setup.body.volume[0]);
             setup.body.strength_factor.push(1.0);
-            setup.body.velocity.push([0.0, 0.0, -50.0]);
+            setup.body.velocity.push([lateral, 0.0, -50.0]);
         }
         let mut sim = Simulation::new(setup).unwrap();
         sim.loose[block..].iter_mut().for_each(|l| *l = true);
-        let p0 = sim.momentum()[2];
+        let p0 = sim.momentum();
+        let scale_p = norm(p0);
         let (mut closest, mut momentum_error, mut energy_error) = (f64::INFINITY, 0.0f64, 0.0f64);
-        let cube_velocity = |sim: &Simulation| sim.velocity[block..].iter().map(|v| v[2]).sum::<f64>() / 8.0;
+        let cube_velocity = |sim: &Simulation| {
+            let sum = sim.velocity[block..].iter().fold([0.0; 3], |s, v| [s[0] + v[0], s[1] + v[1], s[2] + v[2]]);
+            scale(1.0 / 8.0, sum)
+        };
         // 3 dx to close at 50 m/s is 600 us; stop once the cube moves up again and is clear.
         while sim.time() < 2e-3 {
             sim.step().unwrap();
@@ -1026,14 +1054,14 @@ mod tests {
                     closest = closest.min(norm(sub(*a, *b)));
                 }
             }
-            momentum_error = momentum_error.max((sim.momentum()[2] - p0).abs() / p0.abs());
+            momentum_error = momentum_error.max(norm(sub(sim.momentum(), p0)) / scale_p);
             energy_error = energy_error.max(sim.energy().relative_error());
             let lowest = sim.position[block..].iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
-            if (cube_velocity(&sim) > 0.0 && lowest > 0.045 + 0.012) || lowest < -0.01 {
+            if (cube_velocity(&sim)[2] > 0.0 && lowest > 0.045 + 0.012) || lowest < -0.01 {
                 break;
             }
         }
-        (cube_velocity(&sim), closest, momentum_error, energy_error)
+        Drop { velocity: cube_velocity(&sim), closest, momentum_error, energy_error, contact_j: sim.energy().contact_j }
     }
 
     fn wave_speed() -> f64 {
@@ -1076,5 +1104,39 @@ mod tests {
         // (dx / sqrt 2 from the nearest).
         let (v, closest, _, _) = drop_cube(false, 0.0, 0.1);
         assert!(v < -49.0 && closest < 0.008, "without contact: v {v} m/s, closest {closest} m");
+    }
+
+    #[test]
+    fn debris_friction_takes_the_slip_and_books_what_it_dissipates() {
+        // An elastic bounce (no dashpot) with the cube sliding at 30 m/s: only friction dissipates.
+        let free = drop_cube_sliding(true, 0.0, 0.0, 30.0, 0.1);
+        let rough = drop_cube_sliding(true, 0.0, 0.4, 30.0, 0.1);
+        println!(
+            "frictionless: v {:?}, contact {:.3e} J; mu 0.4: v {:?}, contact {:.3e} J, energy error {:.2e}",
+            free.velocity, free.contact_j, rough.velocity, rough.contact_j, rough.energy_error
+        );
+        // Friction opposes the slip: the cube keeps less of its 30 m/s along x than without it.
+        assert!(rough.velocity[0] < free.velocity[0] - 1.0, "{:?} against {:?}", rough.velocity, free.velocity);
+        assert!(rough.velocity[0] > 0.0, "Coulomb friction stops the slip, never reverses it: {:?}", rough.velocity);
+        // What friction takes is booked to contact, and the ledger still closes: the leapfrog bound of
+        // the elastic test, (w dt)^2 / 8, and second order in dt.
+        assert!(
+            rough.contact_j > free.contact_j.abs() + 1e-3,
+            "contact {:e} J against {:e} J",
+            rough.contact_j,
+            free.contact_j
+        );
+        let (omega, dt) = ((14.15e9f64 / 2207.0).sqrt() / 0.01, 0.1 * 0.024 / (wave_speed() + 58.3));
+        assert!(rough.energy_error < (omega * dt).powi(2) / 8.0, "energy error {:e}", rough.energy_error);
+        let half_step = drop_cube_sliding(true, 0.0, 0.4, 30.0, 0.05);
+        let order = (rough.energy_error / half_step.energy_error).log2();
+        assert!(
+            (1.8..2.3).contains(&order),
+            "energy error {:e} -> {:e} at dt / 2",
+            rough.energy_error,
+            half_step.energy_error
+        );
+        // Friction forces are pair forces too: momentum to round-off.
+        assert!(rough.momentum_error < 1e-12, "momentum error {:e}", rough.momentum_error);
     }
 }

@@ -164,3 +164,52 @@ fn sphere_on_elastic_block_follows_hertz() {
     assert!((measured - duration).abs() < 0.1 * duration, "contact time {measured} s vs Hertz {duration} s");
     assert!(summary.max_relative_energy_error < 5e-3);
 }
+
+/// The contact radius: a flat nose starts on the front face, whose particle centres lie dx/2 behind
+/// it, so the first particle is touched once the nose has flown (0.5 - radius_spacings) dx.
+#[test]
+fn contact_radius_sets_where_the_first_touch_happens() {
+    let (dx, speed) = (0.001, 50.0);
+    for radius in [0.5, 0.25, 0.0] {
+        let mut sim = Simulation::new(
+            scene(&format!(
+                "{PAPER_CONCRETE}
+                [block]
+                size_m = [0.008, 0.008, 0.004]
+                spacing_m = {dx}
+                [projectile]
+                nose = \"flat\"
+                diameter_m = 0.004
+                length_m = 0.01
+                mass_kg = 0.002
+                speed_m_s = {speed}
+                [contact]
+                radius_spacings = {radius}
+                [numerics]
+                end_time_s = 1e-5
+                "
+            ))
+            .setup(),
+        )
+        .unwrap();
+        let mut first_touch = None;
+        while first_touch.is_none() && sim.time() < 2e-5 {
+            let before = sim.time();
+            sim.step().unwrap();
+            if norm(sim.projectile().unwrap().contact_force_n) > 0.0 {
+                first_touch = Some((before, sim.time()));
+            }
+        }
+        let (before, after) = first_touch.expect("the nose never touched the block");
+        // The force is evaluated at the step's end positions, so the touch lies within one step:
+        // the gap closes at t = (0.5 - r) dx / v (the block has not moved before the touch).
+        let gap_time = (0.5 - radius) * dx / speed;
+        println!(
+            "radius {radius} dx: first force in step ({before:.3e}, {after:.3e}] s, gap closes at {gap_time:.3e} s"
+        );
+        assert!(
+            before <= gap_time + 1e-15 && gap_time <= after + 1e-15,
+            "radius {radius}: ({before}, {after}] vs {gap_time}"
+        );
+    }
+}
