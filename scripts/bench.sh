@@ -8,8 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 quick=${1:-}
-cargo build --release --locked --quiet
-bin=target/release/heterosph
+# HETEROSPH_BIN=PATH runs that binary instead of building the release one.
+bin=${HETEROSPH_BIN:-target/release/heterosph}
+[ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
 work=$(mktemp -d -t heterosph-bench.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 rate() { grep -o 'setup [0-9.]* s; [0-9]* steps.*threads)' ; }

@@ -8,8 +8,9 @@
 # Usage: scripts/convergence.sh [--report-only]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --locked --quiet
-bin=target/release/heterosph
+# HETEROSPH_BIN=PATH runs that binary instead of building the release one.
+bin=${HETEROSPH_BIN:-target/release/heterosph}
+[ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
 campaign=campaigns/convergence-paper.toml
 dir=results/convergence-paper
 if [ "${1:-}" != "--report-only" ]; then

@@ -6,7 +6,7 @@
 # Usage: scripts/hard-cases.sh [--table-only] [NAME...]
 #   --table-only  print the table of the runs already under results/hard/, running nothing
 # HARD_CASES_OUT=DIR puts the runs in DIR instead of results/hard; HARD_CASES_THREADS=N runs each
-# on N threads (default: all cores).
+# on N threads (default: all cores); HETEROSPH_BIN=PATH runs that binary instead of building one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${HARD_CASES_OUT:-results/hard}
@@ -19,13 +19,14 @@ if [ ${#names[@]} -eq 0 ]; then
   for f in campaigns/scenes/hard/*.toml; do names+=("$(basename "$f" .toml)"); done
 fi
 if ! $table_only; then
-  cargo build --release --locked --quiet
+  bin=${HETEROSPH_BIN:-target/release/heterosph}
+  [ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
   mkdir -p "$out"
   for name in "${names[@]}"; do
     scene=campaigns/scenes/hard/$name.toml
     [ -f "$scene" ] || { echo "no scene $scene" >&2; exit 2; }
     # A run that diverges still writes its result.json (the reason is recorded there); go on.
-    target/release/heterosph simulate "$scene" "${threads[@]}" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2
+    "$bin" simulate "$scene" "${threads[@]}" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2
   done
 fi
 python3 - "$out" "${names[@]}" <<'PY'

@@ -9,8 +9,9 @@ cd "$(dirname "$0")/.."
 seed=${1:-1}
 out=results/field-types
 mkdir -p "$out"
-cargo build --release --locked --quiet
-bin=target/release/heterosph
+# HETEROSPH_BIN=PATH runs that binary instead of building the release one.
+bin=${HETEROSPH_BIN:-target/release/heterosph}
+[ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
 base=campaigns/scenes/paper-target.toml
 
 scene() { # name, heterogeneity body

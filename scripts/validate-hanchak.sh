@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Validation against Hanchak et al. (1992), issue 9. By default runs the homogeneous sweep
-# campaigns/hanchak1992-friction.toml (7 striking velocities, the model of record), the finer convergence check
+# campaigns/hanchak1992-sweep.toml (7 striking velocities, the model of record), the finer convergence check
 # campaigns/hanchak1992-fine.toml and the 4-seed scatter at 434 m/s campaigns/hanchak1992-scatter.toml,
 # then writes the comparison into docs/VALIDATION.md (between its markers) and
 # docs/images/validation-hanchak1992.png. --full runs campaigns/hanchak1992.toml instead of the
@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 compare_only=false
-main=hanchak1992-friction
+main=hanchak1992-sweep
 threads=$(nproc)
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -22,8 +22,9 @@ while [ $# -gt 0 ]; do
     *) echo "usage: $0 [--full] [--compare-only] [--threads N]" >&2; exit 2 ;;
   esac
 done
-cargo build --release --locked --quiet
-bin=target/release/heterosph
+# HETEROSPH_BIN=PATH runs that binary instead of building the release one.
+bin=${HETEROSPH_BIN:-target/release/heterosph}
+[ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
 if ! $compare_only; then
   # submit skips what is committed, so a rerun continues an interrupted campaign.
   for campaign in "$main" hanchak1992-fine hanchak1992-scatter; do
