@@ -126,7 +126,8 @@ fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> Damag
     let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
     let volume = sim.volume();
     let total: f64 = volume.iter().sum();
-    let damaged_fraction_1 = cracked.iter().zip(volume).filter(|(c, _)| **c).map(|(_, v)| v).sum::<f64>() / total;
+    // A fold from +0.0, not `sum`: the sum of no terms is -0.0, which an undamaged block would report.
+    let damaged_fraction_1 = cracked.iter().zip(volume).filter(|(c, _)| **c).fold(0.0, |sum, (_, v)| sum + v) / total;
     let mean_damage_1 = damage.iter().zip(volume).map(|(d, v)| d * v).sum::<f64>() / total;
     // Layers from the front (z_max, struck) to the rear (z_min).
     let layer_damaged_fraction_1 = (0..nz)

@@ -152,3 +152,18 @@ fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
     // Bad input gives NaN, not a panic.
     assert!(metrics::coarse_asymmetry_index([n, n, 2], &clean, 2.5).is_nan());
 }
+
+#[test]
+fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
+    // The paper target at 10 mm for 2 us, before the first crack: nothing is damaged, and the
+    // fraction must be +0.0 (an empty float sum is -0.0, which the summary printed as "-0.0000").
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
+        .unwrap()
+        .replace("spacing_m = 0.005", "spacing_m = 0.01")
+        .replace("end_time_s = 300e-6", "end_time_s = 2e-6");
+    let scene = Scene::parse(&text, std::path::Path::new("paper-target-start.toml")).unwrap();
+    let mut sim = Simulation::new(scene.setup()).unwrap();
+    let summary = sim.run();
+    let m = metrics::evaluate(&scene, &sim, &summary);
+    assert_eq!(m.damage.damaged_fraction_1.to_bits(), 0.0f64.to_bits(), "{}", m.damage.damaged_fraction_1);
+}
