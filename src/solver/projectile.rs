@@ -34,6 +34,9 @@ pub struct SurfacePoint {
     pub distance: f64,
     /// Outward unit normal.
     pub normal: Vec3,
+    /// The distance's gradient is `gradient_weight` times the normal: 1, except on the axis inside
+    /// an ogive nose (`surface_point`), where it is shorter.
+    pub gradient_weight: f64,
 }
 
 impl ProjectileShape {
@@ -126,30 +129,29 @@ impl ProjectileShape {
     }
 
     /// Signed distance of point `x` for a projectile with its tip at `tip` flying along unit `axis`.
+    /// On the axis itself every direction round it is equally near, and the distance has a ridge
+    /// there: its derivative along the axis, the mean of the ring's normals, is their axial part
+    /// alone (shorter than 1 inside an ogive nose), so the normal is the axis, weighted by that part.
+    /// A unit normal in one fixed direction pushed every particle on the axis the same way sideways,
+    /// and broke the mirror symmetry of a centred impact on a lattice with a particle column there.
     pub fn surface_point(&self, tip: Vec3, axis: Vec3, x: Vec3) -> SurfacePoint {
         let rel = sub(x, tip);
         let s = -dot(rel, axis);
         let radial = add(rel, scale(s, axis));
         let rho = norm(radial);
-        let radial_unit = if rho > 1e-12 * self.radius { scale(1.0 / rho, radial) } else { any_perpendicular(axis) };
         let (distance, [n_s, n_rho]) = self.meridian_distance(s, rho);
-        SurfacePoint { distance, normal: add(scale(-n_s, axis), scale(n_rho, radial_unit)) }
+        if rho > 1e-12 * self.radius {
+            let normal = add(scale(-n_s, axis), scale(n_rho, scale(1.0 / rho, radial)));
+            SurfacePoint { distance, normal, gradient_weight: 1.0 }
+        } else {
+            SurfacePoint { distance, normal: scale(-n_s.signum(), axis), gradient_weight: n_s.abs() }
+        }
     }
 
     /// Radius of the smallest sphere around the tip that holds the whole projectile (m).
     pub fn bounding_radius(&self) -> f64 {
         (self.length * self.length + self.radius * self.radius).sqrt()
     }
-}
-
-fn any_perpendicular(axis: Vec3) -> Vec3 {
-    let helper = if axis[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-    let c = [
-        axis[1] * helper[2] - axis[2] * helper[1],
-        axis[2] * helper[0] - axis[0] * helper[2],
-        axis[0] * helper[1] - axis[1] * helper[0],
-    ];
-    scale(1.0 / norm(c), c)
 }
 
 /// The rigid projectile: shape, mass and translational state.
@@ -197,7 +199,7 @@ impl ContactLaw {
         if overlap <= 0.0 {
             return [0.0; 3];
         }
-        let normal_force = self.stiffness * (mass / self.reference_mass) * overlap;
+        let normal_force = self.stiffness * (mass / self.reference_mass) * overlap * surface.gradient_weight;
         let mut f = scale(normal_force, surface.normal);
         if self.friction > 0.0 {
             let slip = sub(relative_velocity, scale(dot(relative_velocity, surface.normal), surface.normal));

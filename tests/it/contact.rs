@@ -62,6 +62,29 @@ fn signed_distance_matches_a_sampled_outline_for_every_nose() {
 }
 
 #[test]
+fn on_the_axis_the_normal_is_the_axial_derivative_of_the_distance() {
+    // Inside an ogive nose a point on the axis is equally near a whole ring of the surface: the
+    // distance has a ridge there, with no preferred sideways direction. The force direction must be
+    // the axis, weighted by the derivative of the distance along it (central differences).
+    let shape = ProjectileShape { nose: Nose::Ogive { crh: 3.0 }, radius: 0.0127, length: 0.1437 };
+    for depth in [-0.002, 0.001, 0.005, 0.02, 0.04] {
+        let x = add(TIP, scale(-depth, AXIS));
+        let surface = shape.surface_point(TIP, AXIS, x);
+        assert!(
+            surface.normal[0] == 0.0 && surface.normal[1] == 0.0,
+            "sideways normal {:?} at s = {depth}",
+            surface.normal
+        );
+        let eps = 1e-7;
+        let along = |d: f64| shape.surface_point(TIP, AXIS, add(x, scale(d, AXIS))).distance;
+        let derivative = (along(eps) - along(-eps)) / (2.0 * eps);
+        let gradient = surface.gradient_weight * dot(surface.normal, AXIS);
+        assert!((gradient - derivative).abs() < 1e-6, "s = {depth}: {gradient} against {derivative}");
+        assert_eq!(surface.distance < 0.0, depth > 0.0);
+    }
+}
+
+#[test]
 fn hemisphere_distance_and_volume_are_exact() {
     let radius = 0.02;
     let shape = ProjectileShape { nose: Nose::Ogive { crh: 0.5 }, radius, length: radius };
