@@ -4,7 +4,8 @@
 # steps), then one full paper-target run (concrete, contact, 300 us), then how the step cost grows with
 # the particle count (10 k to 650 k, 20 steps each) with the peak resident memory per particle.
 # Record the output in docs/PERFORMANCE.md with the date and the machine.
-# Usage: scripts/bench.sh [--quick]   (--quick: skip the full run and the 650 k lattice)
+# Usage: scripts/bench.sh [--quick | --scaling-only]   (--quick: skip the full run and the 650 k
+# lattice; --scaling-only: only the scaling)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 quick=${1:-}
@@ -15,6 +16,7 @@ work=$(mktemp -d -t heterosph-bench.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 rate() { grep -o 'setup [0-9.]* s; [0-9]* steps.*threads)' ; }
 
+if [ "$quick" != "--scaling-only" ]; then
 echo "== step rate, paper lattice (81 000 particles, elastic)"
 for threads in 1 2; do
   echo -n "threads $threads: "
@@ -29,11 +31,12 @@ if [ "$quick" != "--quick" ]; then
     "$bin" simulate campaigns/scenes/paper-target.toml --threads "$threads" --out "$work/target-$threads" 2>&1 | rate
   done
 fi
+fi
 
 echo "== scaling: 20 steps on the paper's 450 x 450 x 50 mm plate, 1 thread"
 echo "spacing_mm particles ms_per_step particle_steps_per_s peak_rss_mib bytes_per_particle"
-spacings="0.01 0.005 0.0032 0.0025"
-[ "$quick" = "--quick" ] && spacings="0.01 0.005 0.0032"
+spacings="0.01 0.005 0.003125 0.0025"
+[ "$quick" = "--quick" ] && spacings="0.01 0.005 0.003125"
 for dx in $spacings; do
   scene="$work/scale-$dx.toml"
   # 20 steps of dt = 0.1 * 2.4 dx / c_p (c_p = 3770 m/s).
