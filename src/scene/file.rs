@@ -139,6 +139,11 @@ pub struct NumericsFile {
     /// "residual_velocity" (the projectile's fate is known).
     #[serde(default)]
     pub stop: StopRule,
+    /// Whether damage D weakens a particle's bonds to 1 - D and fails the particle at D >= 0.99
+    /// (default true); false leaves damage to the stress alone (HJC's strength, the crack band's
+    /// tensile stress), and only the det F bounds and degenerate neighbourhoods delete particles.
+    #[serde(default = "yes")]
+    pub damage_cuts_bonds: bool,
 }
 
 fn default_kappa() -> f64 {

@@ -398,5 +398,6 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
         end_time: n.end_time_s,
         output_interval,
         stop: n.stop,
+        damage_cuts_bonds: n.damage_cuts_bonds,
     })
 }

@@ -63,6 +63,8 @@ pub struct Numerics {
     pub output_interval: f64,
     /// When a run may stop before its end time.
     pub stop: StopRule,
+    /// Whether damage weakens bonds (to 1 - D) and fails particles (at D >= 0.99).
+    pub damage_cuts_bonds: bool,
 }
 
 /// When a run has answered its question and may stop before the end time (checked at every history

@@ -587,6 +587,9 @@ impl Simulation {
     /// particle whose remaining bonds no longer span space is deleted, as is one whose damage reached
     /// PARTICLE_FAILURE_DAMAGE.
     fn update_bonds(&mut self) {
+        if !self.numerics.damage_cuts_bonds {
+            return; // bonds change only where a particle is deleted (`detach_deleted`)
+        }
         for (i, point) in self.material_point.iter().enumerate() {
             if self.active[i] && point.damage() >= PARTICLE_FAILURE_DAMAGE {
                 self.deletions.failed += 1;

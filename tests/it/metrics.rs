@@ -167,3 +167,36 @@ fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
     let m = metrics::evaluate(&scene, &sim, &summary);
     assert_eq!(m.damage.damaged_fraction_1.to_bits(), 0.0f64.to_bits(), "{}", m.damage.damaged_fraction_1);
 }
+
+#[test]
+fn without_bond_cutting_damage_stays_in_the_stress() {
+    // The coarse paper target for 60 us, the projectile crushing and cracking the plate: by default
+    // damage weakens bonds and fails particles; with `damage_cuts_bonds = false` the same damage
+    // acts in the stress alone, so no bond breaks and no particle fails, and the balance still closes.
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
+        .unwrap()
+        .replace("spacing_m = 0.005", "spacing_m = 0.01")
+        .replace("end_time_s = 300e-6", "end_time_s = 60e-6");
+    for cuts in [true, false] {
+        let text = text.replace("[numerics]", &format!("[numerics]\ndamage_cuts_bonds = {cuts}"));
+        let scene = Scene::parse(&text, std::path::Path::new("paper-target-60us.toml")).unwrap();
+        let mut sim = Simulation::new(scene.setup()).unwrap();
+        let summary = sim.run();
+        let m = metrics::evaluate(&scene, &sim, &summary);
+        println!(
+            "damage_cuts_bonds = {cuts}: damaged {:.4}, failed {}, broken bonds {}, energy error {:.2e}",
+            m.damage.damaged_fraction_1,
+            summary.deletions.failed,
+            summary.broken_bonds,
+            summary.max_relative_energy_error
+        );
+        assert!(m.damage.damaged_fraction_1 > 0.0, "the projectile must damage the plate");
+        if cuts {
+            assert!(summary.deletions.failed > 0 && summary.broken_bonds > 0, "{summary:?}");
+        } else {
+            assert_eq!((summary.deletions.failed, summary.broken_bonds), (0, 0));
+        }
+        // PHYSICS.md §5.5's gate.
+        assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
+    }
+}
