@@ -4,7 +4,7 @@
 use crate::support::repo_path;
 use heterosph::metrics::{self, crack_components};
 use heterosph::scene::{Lattice, Scene};
-use heterosph::solver::{Simulation, StopReason};
+use heterosph::solver::{RunSummary, Simulation, StopReason};
 
 fn square(n: usize, nz: usize) -> Lattice {
     Lattice { origin: [0.0; 3], counts: [n, n, nz], spacing: 0.01 }
@@ -77,17 +77,25 @@ fn angular_spectrum_separates_fourfold_from_one_sided_damage() {
     assert_eq!(r.radial_crack_count, 1);
 }
 
-#[test]
-fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_damage() {
-    // The paper target at 10 mm (45 x 45 x 5 particles): the same physics, 8x fewer particles.
+/// The paper target at 10 mm (45 x 45 x 5 particles: the same physics, 8x fewer particles), ending at
+/// `end_time_s` (a TOML number) with `numerics` added to its [numerics], run: its summary and metrics.
+fn coarse_paper_target(end_time_s: &str, numerics: &str) -> (RunSummary, metrics::Metrics) {
     let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
         .unwrap()
-        .replace("spacing_m = 0.005", "spacing_m = 0.01");
+        .replace("spacing_m = 0.005", "spacing_m = 0.01")
+        .replace("end_time_s = 300e-6", &format!("end_time_s = {end_time_s}"))
+        .replace("[numerics]", &format!("[numerics]\n{numerics}"));
     let scene = Scene::parse(&text, std::path::Path::new("paper-target-coarse.toml")).unwrap();
     let mut sim = Simulation::new(scene.setup()).unwrap();
     let summary = sim.run();
-    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
     let m = metrics::evaluate(&scene, &sim, &summary);
+    (summary, m)
+}
+
+#[test]
+fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_damage() {
+    let (summary, m) = coarse_paper_target("300e-6", "");
+    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
     let p = m.projectile.unwrap();
     println!(
         "coarse paper target: {:?}, V_r {:.1} m/s, damaged {:.4}, cracks {}, A {:.2e}, energy error {:.3e}",
@@ -157,14 +165,7 @@ fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
 fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
     // The paper target at 10 mm for 2 us, before the first crack: nothing is damaged, and the
     // fraction must be +0.0 (an empty float sum is -0.0, which the summary printed as "-0.0000").
-    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
-        .unwrap()
-        .replace("spacing_m = 0.005", "spacing_m = 0.01")
-        .replace("end_time_s = 300e-6", "end_time_s = 2e-6");
-    let scene = Scene::parse(&text, std::path::Path::new("paper-target-start.toml")).unwrap();
-    let mut sim = Simulation::new(scene.setup()).unwrap();
-    let summary = sim.run();
-    let m = metrics::evaluate(&scene, &sim, &summary);
+    let (_, m) = coarse_paper_target("2e-6", "");
     assert_eq!(m.damage.damaged_fraction_1.to_bits(), 0.0f64.to_bits(), "{}", m.damage.damaged_fraction_1);
 }
 
@@ -173,16 +174,8 @@ fn without_bond_cutting_damage_stays_in_the_stress() {
     // The coarse paper target for 60 us, the projectile crushing and cracking the plate: by default
     // damage weakens bonds and fails particles; with `damage_cuts_bonds = false` the same damage
     // acts in the stress alone, so no bond breaks and no particle fails, and the balance still closes.
-    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
-        .unwrap()
-        .replace("spacing_m = 0.005", "spacing_m = 0.01")
-        .replace("end_time_s = 300e-6", "end_time_s = 60e-6");
     for cuts in [true, false] {
-        let text = text.replace("[numerics]", &format!("[numerics]\ndamage_cuts_bonds = {cuts}"));
-        let scene = Scene::parse(&text, std::path::Path::new("paper-target-60us.toml")).unwrap();
-        let mut sim = Simulation::new(scene.setup()).unwrap();
-        let summary = sim.run();
-        let m = metrics::evaluate(&scene, &sim, &summary);
+        let (summary, m) = coarse_paper_target("60e-6", &format!("damage_cuts_bonds = {cuts}"));
         println!(
             "damage_cuts_bonds = {cuts}: damaged {:.4}, failed {}, broken bonds {}, energy error {:.2e}",
             m.damage.damaged_fraction_1,
@@ -192,7 +185,7 @@ fn without_bond_cutting_damage_stays_in_the_stress() {
         );
         assert!(m.damage.damaged_fraction_1 > 0.0, "the projectile must damage the plate");
         if cuts {
-            assert!(summary.deletions.failed > 0 && summary.broken_bonds > 0, "{summary:?}");
+            assert!(summary.deletions.failed > 0 && summary.broken_bonds > 0, "{:?}", summary.deletions);
         } else {
             assert_eq!((summary.deletions.failed, summary.broken_bonds), (0, 0));
         }
