@@ -9,7 +9,7 @@
 //! the next block. Blocks b = c (mod 3) run in parallel in phase c, which leaves every particle's
 //! sum in one fixed order.
 
-use super::reference::{ReferencePair, ReferencePairs};
+use super::reference::{PairRow, ReferencePairs};
 use super::tensor::{Mat3, Vec3};
 use rayon::prelude::*;
 
@@ -110,12 +110,12 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
                 // Row i's own pairs add to a local copy: nothing else writes to i meanwhile (its partners
                 // here are all j > i), so the sum and its order are those of adding in place.
                 let mut own_i = own[i - start];
-                for (p, &bond) in row[upper..].iter().zip(&bonds[i][upper..]) {
+                for (k, &bond) in bonds[i].iter().enumerate().skip(upper) {
                     if bond == 0.0 {
                         continue;
                     }
-                    let j = p.j as usize;
-                    let f = pair_force::<VISCOSITY, HOURGLASS>(i, j, p, bond, input);
+                    let j = row.partner[k] as usize;
+                    let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, input);
                     own_i.add(1.0, &f);
                     if j < end {
                         own[j - start].add(-1.0, &f);
@@ -132,15 +132,18 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
 /// The pair force on i from j, in the LAMMPS SMD pair forms.
 #[inline(always)]
 fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
-    i: usize,
+    row: &PairRow,
+    k: usize,
     j: usize,
-    p: &ReferencePair,
     bond: f64,
     input: &ForceInputs,
 ) -> PairForce {
     let c = &input.constants;
     let h = c.support;
-    let (dx0, r0, dw_over_r, hourglass_weight) = (p.dx0, p.r0, p.dw_over_r, p.hourglass_weight);
+    let i = row.i;
+    let (xi0, xj0) = (row.reference[i], row.reference[j]);
+    let dx0 = [xj0[0] - xi0[0], xj0[1] - xi0[1], xj0[2] - xi0[2]];
+    let dw_over_r = row.dw_over_r[k];
     let (xi, xj) = (input.position[i], input.position[j]);
     let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
     let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
@@ -168,7 +171,7 @@ fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
         let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
         let mu = h * (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft * inv_soft;
         let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
-        let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * dw_over_r * r0 * inv_direction;
+        let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * dw_over_r * row.r0[k] * inv_direction;
         viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
     }
 
@@ -186,7 +189,7 @@ fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
         }
         let projected = (projected * inv_soft).clamp(-0.1 * r, 0.1 * r);
         let magnitude =
-            -c.hourglass_alpha * c.youngs_modulus * vol_ij * hourglass_weight * 0.5 * projected * inv_direction;
+            -c.hourglass_alpha * c.youngs_modulus * vol_ij * row.hourglass_weight[k] * 0.5 * projected * inv_direction;
         hourglass = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
     }
     for a in 0..3 {

@@ -614,18 +614,18 @@ impl Simulation {
             .for_each(|(i, (row, weak, row_changed, loose))| {
                 let row_pairs = pairs.of(i);
                 *row_changed = false;
-                if !(changed[i] || *weak || row_pairs.iter().any(|p| changed[p.j as usize])) {
+                if !(changed[i] || *weak || row_pairs.partner.iter().any(|&j| changed[j as usize])) {
                     return;
                 }
                 *weak = false;
-                for (bond, p) in row.iter_mut().zip(row_pairs) {
-                    let j = p.j as usize;
+                for ((bond, &j), &r0) in row.iter_mut().zip(row_pairs.partner).zip(row_pairs.r0) {
+                    let j = j as usize;
                     if *bond == 0.0 {
                         continue;
                     }
                     let degradation = damage_of(i).max(damage_of(j));
                     // Only a bond at the deletion damage needs its stretch (one square root a pair).
-                    let stretched = || norm(sub(x[j], x[i])) > p.r0;
+                    let stretched = || norm(sub(x[j], x[i])) > r0;
                     let new = if !active[i] || !active[j] || (degradation >= BOND_DELETION_DAMAGE && stretched()) {
                         0.0
                     } else {
@@ -648,8 +648,8 @@ impl Simulation {
         (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
             |(i, (row, row_changed, loose))| {
                 *row_changed = false;
-                for (bond, p) in row.iter_mut().zip(pairs.of(i)) {
-                    if *bond != 0.0 && !(active[i] && active[p.j as usize]) {
+                for (bond, &j) in row.iter_mut().zip(pairs.of(i).partner) {
+                    if *bond != 0.0 && !(active[i] && active[j as usize]) {
                         *bond = 0.0;
                         *row_changed = true;
                         *loose = true;
@@ -709,7 +709,7 @@ impl Simulation {
                     (*det_out, *pk1_out) = (1.0, Mat3::ZERO);
                     return;
                 }
-                let (f, f_rate) = deformation_gradient(i, pairs.of(i), &bonds[i], volume, x, v_half, &b[i]);
+                let (f, f_rate) = deformation_gradient(pairs.of(i), &bonds[i], volume, x, v_half, &b[i]);
                 let state =
                     update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], strength[i], dt);
                 (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);
@@ -774,11 +774,8 @@ impl Simulation {
         let active = &self.active;
         self.any_loose = self.loose.iter().any(|&l| l);
         let (pairs, bonds) = (&self.pairs, &self.bonds);
-        let bonded = |a: usize, b: usize| {
-            active[a]
-                && active[b]
-                && pairs.of(a).binary_search_by_key(&(b as u32), |p| p.j).is_ok_and(|k| bonds[a][k] > 0.0)
-        };
+        let bonded =
+            |a: usize, b: usize| active[a] && active[b] && pairs.of(a).find(b).is_some_and(|k| bonds[a][k] > 0.0);
         self.collisions.find(law, &self.position, &self.loose, bonded);
         let (x, x0, v, mass) = (&self.position, &self.reference_position, &self.velocity_estimate, &self.mass);
         for &(a, b) in &self.collisions.pairs {

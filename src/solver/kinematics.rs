@@ -3,32 +3,34 @@
 //! first Piola-Kirchhoff stress P B that pass 2 needs. Gathers from neighbours, writes only particle i.
 
 use super::material::Material;
-use super::reference::ReferencePair;
+use super::reference::PairRow;
 use super::tensor::{Mat3, Vec3, scale};
 
 /// F_i = I + [-Σ_j s_ij V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j s_ij V_j (v_j - v_i) ⊗ g_ij] B_i
 /// (PHYSICS.md §1.3), s_ij the bond weights. Both are exact for affine fields whatever the positive
 /// weights s_ij V_j, as long as B_i was built from the same weights.
 pub fn deformation_gradient(
-    i: usize,
-    pairs: &[ReferencePair],
+    row: PairRow,
     bonds: &[f64],
     volume: &[f64],
     position: &[Vec3],
     velocity: &[Vec3],
     shape_inverse: &Mat3,
 ) -> (Mat3, Mat3) {
-    let (xi, vi) = (position[i], velocity[i]);
+    let i = row.i;
+    let (xi, vi, xi0) = (position[i], velocity[i], row.reference[i]);
     // Σ_j V_j (u_j - u_i) ⊗ g_ij and Σ_j V_j (v_j - v_i) ⊗ g_ij, accumulated with the sign folded
     // into the weight; written out so that the loop compiles to straight multiply-adds.
     let mut du_g = [[0.0; 3]; 3];
     let mut dv_g = [[0.0; 3]; 3];
-    for (p, &bond) in pairs.iter().zip(bonds) {
-        let j = p.j as usize;
-        let weighted = scale(-volume[j] * bond * p.dw_over_r, p.dx0);
+    for ((&j, &dw_over_r), &bond) in row.partner.iter().zip(row.dw_over_r).zip(bonds) {
+        let j = j as usize;
+        let xj0 = row.reference[j];
+        let dx0 = [xj0[0] - xi0[0], xj0[1] - xi0[1], xj0[2] - xi0[2]];
+        let weighted = scale(-volume[j] * bond * dw_over_r, dx0);
         let (xj, vj) = (position[j], velocity[j]);
         // u_j - u_i = (x_j - x_i) - X_ij
-        let du = [xj[0] - xi[0] - p.dx0[0], xj[1] - xi[1] - p.dx0[1], xj[2] - xi[2] - p.dx0[2]];
+        let du = [xj[0] - xi[0] - dx0[0], xj[1] - xi[1] - dx0[1], xj[2] - xi[2] - dx0[2]];
         let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
         for k in 0..3 {
             for l in 0..3 {

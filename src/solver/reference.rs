@@ -7,39 +7,65 @@ use super::neighbours::NeighbourList;
 use super::tensor::{Mat3, Vec3, norm, scale, sub};
 use rayon::prelude::*;
 
-/// One directed reference pair (i, j), stored in i's row.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReferencePair {
-    /// Partner index j.
-    pub j: u32,
-    /// X_ij = X_j - X_i (m).
-    pub dx0: Vec3,
-    /// |X_ij| (m).
-    pub r0: f64,
-    /// W(|X_ij|) (1/m^3).
-    pub w: f64,
-    /// W'(|X_ij|) / |X_ij| (1/m^5); the uncorrected gradient is g_ij = (W'/R) X_ij = -grad_i W_ij.
-    pub dw_over_r: f64,
-    /// W / (R^2 + 0.01 H^2) (1/m^5), the hourglass spring's reference weight.
-    pub hourglass_weight: f64,
-}
-
-impl ReferencePair {
-    /// The uncorrected reference kernel gradient g_ij (1/m^4).
-    pub fn gradient(&self) -> Vec3 {
-        scale(self.dw_over_r, self.dx0)
-    }
-}
-
-/// Pair data in CSR rows, one row per particle, same layout as the neighbour list (ascending j).
+/// Reference pair data in CSR rows, one row per particle, same layout as the neighbour list
+/// (ascending j), stored as one array per quantity so that each pass streams only what it reads.
+/// X_ij = X_j - X_i is not stored: it is recomputed from the reference positions, which gives the
+/// same bits as storing it and halves the bytes a pass streams per pair.
 #[derive(Clone, Debug)]
 pub struct ReferencePairs {
     pub offsets: Vec<usize>,
-    pub pairs: Vec<ReferencePair>,
+    /// Partner j of each directed pair.
+    partner: Vec<u32>,
+    /// W'(|X_ij|) / |X_ij| (1/m^5); the uncorrected gradient is g_ij = (W'/R) X_ij = -grad_i W_ij.
+    dw_over_r: Vec<f64>,
+    /// |X_ij| (m).
+    r0: Vec<f64>,
+    /// W / (R^2 + 0.01 H^2) (1/m^5), the hourglass spring's reference weight.
+    hourglass_weight: Vec<f64>,
+    /// The reference positions X the pairs were built from.
+    reference: Vec<Vec3>,
     /// Per row, the position of the first partner j > i: the upper half the pair forces run over.
     upper: Vec<u32>,
     /// Particles per block of the deterministic scatter: at least the largest j - i of a pair.
     block_size: usize,
+}
+
+/// Row i of the reference pairs.
+#[derive(Clone, Copy, Debug)]
+pub struct PairRow<'a> {
+    pub i: usize,
+    pub partner: &'a [u32],
+    pub dw_over_r: &'a [f64],
+    pub r0: &'a [f64],
+    pub hourglass_weight: &'a [f64],
+    /// All reference positions (indexed by particle, not by pair).
+    pub reference: &'a [Vec3],
+}
+
+impl PairRow<'_> {
+    pub fn len(&self) -> usize {
+        self.partner.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.partner.is_empty()
+    }
+
+    /// X_ij = X_j - X_i of the row's k-th pair (m).
+    #[inline(always)]
+    pub fn dx0(&self, k: usize) -> Vec3 {
+        sub(self.reference[self.partner[k] as usize], self.reference[self.i])
+    }
+
+    /// The uncorrected reference kernel gradient g_ij of the k-th pair (1/m^4).
+    pub fn gradient(&self, k: usize) -> Vec3 {
+        scale(self.dw_over_r[k], self.dx0(k))
+    }
+
+    /// Where partner j sits in the row, if it is one.
+    pub fn find(&self, j: usize) -> Option<usize> {
+        self.partner.binary_search(&(j as u32)).ok()
+    }
 }
 
 /// Smallest scatter block, so that a short index span does not make blocks too small to be worth a task.
@@ -48,15 +74,13 @@ const MIN_BLOCK: usize = 1024;
 impl ReferencePairs {
     pub fn build(position: &[Vec3], neighbours: &NeighbourList, kernel: &Kernel) -> ReferencePairs {
         let support = kernel.support();
-        let pairs = (0..position.len())
+        let scalars: Vec<(f64, f64, f64)> = (0..position.len())
             .into_par_iter()
             .flat_map_iter(|i| {
                 neighbours.of(i).iter().map(move |&j| {
-                    let dx0 = sub(position[j as usize], position[i]);
-                    let r0 = norm(dx0);
+                    let r0 = norm(sub(position[j as usize], position[i]));
                     let (w, dw) = kernel.value_and_derivative(r0);
-                    let hourglass_weight = w / (r0 * r0 + 0.01 * support * support);
-                    ReferencePair { j, dx0, r0, w, dw_over_r: dw / r0, hourglass_weight }
+                    (dw / r0, r0, w / (r0 * r0 + 0.01 * support * support))
                 })
             })
             .collect();
@@ -65,11 +89,28 @@ impl ReferencePairs {
         let span =
             (0..position.len()).flat_map(|i| neighbours.of(i).last().map(|&j| (j as usize).saturating_sub(i))).max();
         let block_size = span.unwrap_or(0).max(MIN_BLOCK);
-        ReferencePairs { offsets: neighbours.offsets.clone(), pairs, upper, block_size }
+        ReferencePairs {
+            offsets: neighbours.offsets.clone(),
+            partner: neighbours.partners.clone(),
+            dw_over_r: scalars.iter().map(|s| s.0).collect(),
+            r0: scalars.iter().map(|s| s.1).collect(),
+            hourglass_weight: scalars.iter().map(|s| s.2).collect(),
+            reference: position.to_vec(),
+            upper,
+            block_size,
+        }
     }
 
-    pub fn of(&self, i: usize) -> &[ReferencePair] {
-        &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    pub fn of(&self, i: usize) -> PairRow<'_> {
+        let rows = self.offsets[i]..self.offsets[i + 1];
+        PairRow {
+            i,
+            partner: &self.partner[rows.clone()],
+            dw_over_r: &self.dw_over_r[rows.clone()],
+            r0: &self.r0[rows.clone()],
+            hourglass_weight: &self.hourglass_weight[rows],
+            reference: &self.reference,
+        }
     }
 
     /// Where the partners j > i start in row i.
@@ -92,12 +133,13 @@ pub fn intact_bonds(pairs: &ReferencePairs) -> Vec<Vec<f64>> {
 /// the deformation gradient is exact for affine motion whatever the volumes V_j (and whatever
 /// rounding the stored g_ij carries, since F uses the same g_ij). Accumulated in the same order and
 /// form as `kinematics::deformation_gradient`.
-pub fn shape_matrix(pairs: &[ReferencePair], bonds: &[f64], volume: &[f64]) -> Mat3 {
+pub fn shape_matrix(row: PairRow, bonds: &[f64], volume: &[f64]) -> Mat3 {
     let mut k = [[0.0; 3]; 3];
-    for (p, &bond) in pairs.iter().zip(bonds) {
-        let weighted = scale(-volume[p.j as usize] * bond * p.dw_over_r, p.dx0);
-        for (row, x) in k.iter_mut().zip(p.dx0) {
-            for (v, g) in row.iter_mut().zip(weighted) {
+    for (p, &bond) in bonds.iter().enumerate() {
+        let dx0 = row.dx0(p);
+        let weighted = scale(-volume[row.partner[p] as usize] * bond * row.dw_over_r[p], dx0);
+        for (k_row, x) in k.iter_mut().zip(dx0) {
+            for (v, g) in k_row.iter_mut().zip(weighted) {
                 *v += x * g;
             }
         }

@@ -40,7 +40,7 @@ fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
         let b = shape_inverses(&pairs, &bonds, &volume, true).unwrap();
         let mut worst = (0.0f64, 0.0f64);
         for (i, b_i) in b.iter().enumerate() {
-            let (f, f_rate) = deformation_gradient(i, pairs.of(i), &bonds[i], &volume, &position, &velocity, b_i);
+            let (f, f_rate) = deformation_gradient(pairs.of(i), &bonds[i], &volume, &position, &velocity, b_i);
             worst.0 = worst.0.max((f - (Mat3::IDENTITY + a)).norm());
             worst.1 = worst.1.max((f_rate - rate).norm() / rate.norm());
         }
@@ -72,9 +72,8 @@ fn uncorrected_gradient_is_exact_only_in_the_uniform_interior() {
     let b = shape_inverses(&pairs, &bonds, &volume, false).unwrap();
     let zero = vec![[0.0; 3]; reference.len()];
     let centre = 4 * 81 + 4 * 9 + 4;
-    let (f_centre, _) =
-        deformation_gradient(centre, pairs.of(centre), &bonds[centre], &volume, &position, &zero, &b[centre]);
-    let (f_corner, _) = deformation_gradient(0, pairs.of(0), &bonds[0], &volume, &position, &zero, &b[0]);
+    let (f_centre, _) = deformation_gradient(pairs.of(centre), &bonds[centre], &volume, &position, &zero, &b[centre]);
+    let (f_corner, _) = deformation_gradient(pairs.of(0), &bonds[0], &volume, &position, &zero, &b[0]);
     // In the interior the lattice sum Σ V (-W'/R) X X is I to the kernel's discretisation error (~1 %).
     assert!((f_centre - (Mat3::IDENTITY + a)).norm() < 0.02 * a.norm());
     // At a corner a third of the neighbourhood is missing: the uncorrected F is far off.
