@@ -110,22 +110,53 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
                 // Row i's own pairs add to a local copy: nothing else writes to i meanwhile (its partners
                 // here are all j > i), so the sum and its order are those of adding in place.
                 let mut own_i = own[i - start];
-                for (k, &bond) in bonds[i].iter().enumerate().skip(upper) {
-                    if bond == 0.0 {
-                        continue;
+                let mut separations = [Separation::default(); BATCH];
+                for first in (upper..row.len()).step_by(BATCH) {
+                    let batch = first..row.len().min(first + BATCH);
+                    for (s, &j) in separations.iter_mut().zip(&row.partner[batch.clone()]) {
+                        *s = Separation::of(input.position[i], input.position[j as usize], input.constants.support);
                     }
-                    let j = row.partner[k] as usize;
-                    let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, input);
-                    own_i.add(1.0, &f);
-                    if j < end {
-                        own[j - start].add(-1.0, &f);
-                    } else if let Some(next) = next.as_deref_mut() {
-                        next[j - end].add(-1.0, &f);
+                    for ((k, &bond), s) in batch.clone().zip(&bonds[i][batch]).zip(&separations) {
+                        if bond == 0.0 {
+                            continue;
+                        }
+                        let j = row.partner[k] as usize;
+                        let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, s, input);
+                        own_i.add(1.0, &f);
+                        if j < end {
+                            own[j - start].add(-1.0, &f);
+                        } else if let Some(next) = next.as_deref_mut() {
+                            next[j - end].add(-1.0, &f);
+                        }
                     }
                 }
                 own[i - start] = own_i;
             }
         });
+    }
+}
+
+/// Pairs whose separations are taken together before their forces: the square roots and divisions
+/// of a batch are independent and overlap in the pipeline, where pair by pair each force waited on
+/// its own (a third of the pass's time). The same operations on the same values: the same bits.
+const BATCH: usize = 16;
+
+/// A pair's current separation x_j - x_i, its length, and the regularised inverse distances of the
+/// LAMMPS SMD pair forms.
+#[derive(Clone, Copy, Debug, Default)]
+struct Separation {
+    dx: Vec3,
+    r: f64,
+    inv_soft: f64,
+    inv_direction: f64,
+}
+
+impl Separation {
+    #[inline(always)]
+    fn of(xi: Vec3, xj: Vec3, h: f64) -> Separation {
+        let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+        let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+        Separation { dx, r, inv_soft: 1.0 / (r + 0.1 * h), inv_direction: 1.0 / (r + 0.01 * h) }
     }
 }
 
@@ -136,6 +167,7 @@ fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     k: usize,
     j: usize,
     bond: f64,
+    separation: &Separation,
     input: &ForceInputs,
 ) -> PairForce {
     let c = &input.constants;
@@ -144,12 +176,7 @@ fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     let (xi0, xj0) = (row.reference[i], row.reference[j]);
     let dx0 = [xj0[0] - xi0[0], xj0[1] - xi0[1], xj0[2] - xi0[2]];
     let dw_over_r = row.dw_over_r[k];
-    let (xi, xj) = (input.position[i], input.position[j]);
-    let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-    let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
-    // The regularised inverse distances of the LAMMPS SMD pair forms.
-    let inv_soft = 1.0 / (r + 0.1 * h);
-    let inv_direction = 1.0 / (r + 0.01 * h);
+    let Separation { dx, r, inv_soft, inv_direction } = *separation;
     let vol_ij = input.volume[i] * input.volume[j] * bond;
 
     // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (PHYSICS.md §1.5).
