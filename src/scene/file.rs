@@ -1,7 +1,7 @@
 //! The scene file as written (TOML, unknown keys rejected, units in the key names). Only the shape
 //! of the file: `scene::Scene::try_from` validates it once.
 
-use crate::solver::{KernelKind, StopRule};
+use crate::solver::{KernelKind, Separation, StopRule};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -139,11 +139,11 @@ pub struct NumericsFile {
     /// "residual_velocity" (the projectile's fate is known).
     #[serde(default)]
     pub stop: StopRule,
-    /// Whether damage D weakens a particle's bonds to 1 - D and fails the particle at D >= 0.99
-    /// (default true); false leaves damage to the stress alone (HJC's strength, the crack band's
-    /// tensile stress), and only the det F bounds and degenerate neighbourhoods delete particles.
-    #[serde(default = "yes")]
-    pub damage_cuts_bonds: bool,
+    /// How bonds separate: "damage" (default; bonds weaken as 1 - D and particles fail at
+    /// D >= 0.99), "stretch" (bonds stay whole until their own stretch fully opens the crack band;
+    /// concrete only) or "never" (damage acts on the stress alone).
+    #[serde(default)]
+    pub separation: Separation,
 }
 
 fn default_kappa() -> f64 {

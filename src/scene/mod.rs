@@ -8,7 +8,7 @@ pub mod heterogeneity;
 pub mod projectile;
 
 pub use crate::lattice::Lattice;
-use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Setup, tensor::Vec3};
+use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Separation, Setup, tensor::Vec3};
 use file::{Axis, Face, SceneFile};
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
@@ -146,6 +146,13 @@ impl Scene {
             ));
         }
         let numerics = validate_numerics(&file.numerics)?;
+        if numerics.separation == Separation::Stretch && matches!(material, Material::LinearElastic(_)) {
+            return Err(invalid(
+                "[numerics] separation",
+                numerics.separation,
+                "\"stretch\" cuts bonds at the crack band's failure strain and needs a [material.concrete] section; use \"damage\" or \"never\"",
+            ));
+        }
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
         Ok(Scene {
             name,
@@ -398,6 +405,6 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
         end_time: n.end_time_s,
         output_interval,
         stop: n.stop,
-        damage_cuts_bonds: n.damage_cuts_bonds,
+        separation: n.separation,
     })
 }

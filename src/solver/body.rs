@@ -63,8 +63,27 @@ pub struct Numerics {
     pub output_interval: f64,
     /// When a run may stop before its end time.
     pub stop: StopRule,
-    /// Whether damage weakens bonds (to 1 - D) and fails particles (at D >= 0.99).
-    pub damage_cuts_bonds: bool,
+    /// How bonds separate: the rule that turns damage into cracks and debris.
+    pub separation: Separation,
+}
+
+/// How the bonds between particles separate (PHYSICS.md §1.9).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Separation {
+    /// Damage D weakens a bond to 1 - max(D_i, D_j) and cuts it at D >= 0.99 in tension; a particle
+    /// fails at D >= 0.99 (LAMMPS SMD's rule).
+    #[default]
+    Damage,
+    /// Bonds stay whole, damage acting on the stress alone, until a bond's own stretch reaches the
+    /// strain at which the crack band of either particle carries 1 % of its tensile strength; then it
+    /// is cut (LAMMPS SMD's maximum pairwise strain, with the limit taken from G_F and the particle
+    /// size). No particle fails by damage; one left with fewer than half its bonds is debris
+    /// (concrete only).
+    Stretch,
+    /// Bonds never separate: damage acts on the stress alone, and only the det F bounds and
+    /// degenerate neighbourhoods delete particles.
+    Never,
 }
 
 /// When a run has answered its question and may stop before the end time (checked at every history

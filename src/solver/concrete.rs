@@ -140,6 +140,15 @@ impl Concrete {
         self.fracture_energy / (band_width * strength) - 0.5 * eps0
     }
 
+    /// The strain at which the crack band of width h (m) carries 1 % of the quasi-static f_t,
+    /// eps0 + ln(100) eps_s (the band's stress is f_t exp(-(kappa - eps0) / eps_s)). It is the largest
+    /// such strain at any rate: a rate factor r gives -1.30 r eps0 + ln(100) G_F / (h r f_t), so a
+    /// bond cut there takes no stress the crack band would still carry.
+    pub fn failure_strain(&self, band_width: f64) -> f64 {
+        let eps0 = self.tensile_strength / self.youngs_modulus();
+        eps0 + 100f64.ln() * self.softening_strain(band_width, self.tensile_strength)
+    }
+
     /// The same concrete with f_t, f_c and G_F scaled by `factor` (the strength channel of the
     /// heterogeneity); the crush pressure follows f_c.
     pub fn scaled(&self, factor: f64) -> Concrete {

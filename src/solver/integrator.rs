@@ -3,7 +3,7 @@
 //! parallel loop gathers into particle i and writes only i, and every reduction that feeds the
 //! physics is exact (max) or sequential, so results do not depend on the thread count.
 
-use super::body::{Constraint, Numerics, Setup, StopRule};
+use super::body::{Constraint, Numerics, Separation, Setup, StopRule};
 use super::collision::{CollisionLaw, Collisions};
 use super::energy::EnergyLedger;
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
@@ -29,6 +29,14 @@ pub const SPEED_BOUND_FACTOR: f64 = 3.0;
 /// carry at most 1 - D of their weight, the gradient correction renormalises that away, and its own
 /// stress would act on its neighbours in full while theirs reaches it scaled by 1 - D.
 pub const PARTICLE_FAILURE_DAMAGE: f64 = 0.99;
+
+/// Under `Separation::Stretch`, a particle that keeps fewer than this fraction of its reference
+/// bonds is debris: one side of a crack keeps more than half of a particle's bonds (the bonds that
+/// cross a plane through its neighbourhood are at most half), so only a particle cut off on
+/// several sides goes. Without this rule such a particle, its few bonds still carrying the full
+/// stress through a nearly singular shape matrix, blew the coarse paper target up (energy error
+/// 85 % at 42 us); any fraction from 0.3 to 0.7 closes its balance to 0.04-0.05 %.
+pub const SEPARATED_BOND_FRACTION: f64 = 0.5;
 
 /// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
 pub const DET_F_MIN: f64 = 0.2;
@@ -152,6 +160,8 @@ pub struct Deletions {
     pub failed: usize,
     /// The remaining bonds no longer span space (singular shape matrix).
     pub degenerate: usize,
+    /// `Separation::Stretch` cut more than half of the particle's reference bonds.
+    pub separated: usize,
 }
 
 /// A body being simulated: reference data (fixed) and state (advanced by `step`).
@@ -198,6 +208,8 @@ pub struct Simulation {
     material_point: Vec<MaterialPoint>,
     /// Crack-band width h_c = V^(1/3) of each particle (m).
     crack_band: Vec<f64>,
+    /// Per particle, the bond stretch at which `Separation::Stretch` cuts a bond (infinite otherwise).
+    failure_strain: Vec<f64>,
     /// Strength factor of each particle (the heterogeneity's strength channel).
     strength_factor: Vec<f64>,
     deformation_gradient: Vec<Mat3>,
@@ -256,6 +268,12 @@ impl Simulation {
                 });
             }
         }
+        let failure_strain = match (&material, numerics.separation) {
+            (Material::Concrete(c), Separation::Stretch) => {
+                (0..n).map(|i| c.scaled(body.strength_factor[i]).failure_strain(crack_band[i])).collect()
+            }
+            _ => vec![f64::INFINITY; n],
+        };
         let counts = (0..n).map(|i| neighbours.of(i).len());
         let discretisation = Discretisation {
             particles: n,
@@ -306,6 +324,7 @@ impl Simulation {
             new_force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
             crack_band,
+            failure_strain,
             strength_factor: body.strength_factor,
             deformation_gradient: vec![Mat3::IDENTITY; n],
             det_f: vec![1.0; n],
@@ -587,8 +606,10 @@ impl Simulation {
     /// particle whose remaining bonds no longer span space is deleted, as is one whose damage reached
     /// PARTICLE_FAILURE_DAMAGE.
     fn update_bonds(&mut self) {
-        if !self.numerics.damage_cuts_bonds {
-            return; // bonds change only where a particle is deleted (`detach_deleted`)
+        match self.numerics.separation {
+            Separation::Damage => {}
+            Separation::Stretch => return self.cut_stretched_bonds(),
+            Separation::Never => return, // bonds change only where a particle is deleted (`detach_deleted`)
         }
         for (i, point) in self.material_point.iter().enumerate() {
             if self.active[i] && point.damage() >= PARTICLE_FAILURE_DAMAGE {
@@ -640,14 +661,68 @@ impl Simulation {
         self.rebuild_shape_inverses();
     }
 
+    /// `Separation::Stretch`: cuts every bond whose stretch |x_ij| / |X_ij| - 1 reached the smaller
+    /// failure strain of its two particles. Both rows of a pair see the same numbers, so a bond goes
+    /// from both at once. A particle left with fewer than SEPARATED_BOND_FRACTION of its bonds is
+    /// deleted, and its remaining bonds go with it.
+    fn cut_stretched_bonds(&mut self) {
+        let (pairs, x, limit, active) = (&self.pairs, &self.position, &self.failure_strain, &self.active);
+        (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
+            |(i, (row, row_changed, loose))| {
+                *row_changed = false;
+                if !active[i] {
+                    return;
+                }
+                let pairs = pairs.of(i);
+                for ((bond, &j), &r0) in row.iter_mut().zip(pairs.partner).zip(pairs.r0) {
+                    let j = j as usize;
+                    let longest = r0 * (1.0 + limit[i].min(limit[j]));
+                    let dx = sub(x[j], x[i]);
+                    if *bond != 0.0 && dot(dx, dx) >= longest * longest {
+                        *bond = 0.0;
+                        *row_changed = true;
+                        *loose = true;
+                    }
+                }
+            },
+        );
+        // A deleted particle's bonds go too, which may leave a neighbour below the fraction in turn.
+        loop {
+            let mut separated = false;
+            for (i, row) in self.bonds.iter().enumerate() {
+                if self.row_changed[i] && self.active[i] {
+                    let intact = row.iter().filter(|&&s| s > 0.0).count();
+                    if (intact as f64) < SEPARATED_BOND_FRACTION * row.len() as f64 {
+                        self.deletions.separated += 1;
+                        self.active[i] = false;
+                        self.pk1_corrected[i] = Mat3::ZERO;
+                        separated = true;
+                    }
+                }
+            }
+            if !separated {
+                break;
+            }
+            self.cut_bonds_of_deleted();
+        }
+        self.rebuild_shape_inverses();
+    }
+
     /// Removes the bonds of particles deleted since the last bond update and no other: the remaining
     /// weights stay those pass 1 used.
     fn detach_deleted(&mut self) {
+        self.row_changed.fill(false);
+        self.cut_bonds_of_deleted();
+        self.rebuild_shape_inverses();
+    }
+
+    /// Cuts every bond of a deleted particle, flagging the rows it changes (and leaving the other
+    /// flags as they are).
+    fn cut_bonds_of_deleted(&mut self) {
         let active = &self.active;
         let pairs = &self.pairs;
         (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
             |(i, (row, row_changed, loose))| {
-                *row_changed = false;
                 for (bond, &j) in row.iter_mut().zip(pairs.of(i).partner) {
                     if *bond != 0.0 && !(active[i] && active[j as usize]) {
                         *bond = 0.0;
@@ -657,7 +732,6 @@ impl Simulation {
                 }
             },
         );
-        self.rebuild_shape_inverses();
     }
 
     /// Rebuilds the shape inverses of the rows flagged in `row_changed` and deletes a particle whose

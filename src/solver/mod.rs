@@ -24,7 +24,7 @@ pub mod projectile;
 pub mod reference;
 pub mod tensor;
 
-pub use body::{Body, Constraint, Numerics, Setup, StopRule};
+pub use body::{Body, Constraint, Numerics, Separation, Setup, StopRule};
 pub use collision::CollisionLaw;
 pub use concrete::Concrete;
 pub use energy::EnergyLedger;

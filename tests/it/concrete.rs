@@ -104,6 +104,29 @@ fn crack_band_dissipates_the_fracture_energy_for_two_particle_sizes() {
 }
 
 #[test]
+fn at_the_failure_strain_the_crack_band_carries_one_percent_of_the_tensile_strength() {
+    // The strain at which `separation = "stretch"` cuts a bond: by then the crack band's stress must
+    // have fallen to 1 % of f_t, whatever the band width.
+    let c = paper_concrete();
+    for band in [0.005, 0.010] {
+        let failure = c.failure_strain(band);
+        let steps = 4000;
+        let curve = uniaxial(&c, failure / steps as f64, steps, band);
+        let (strain, stress) = *curve.last().unwrap();
+        println!(
+            "band {band} m: failure strain {failure:.4e} (reached {strain:.4e}), stress there {:.4} f_t",
+            stress / c.tensile_strength
+        );
+        // The strain steps sum to the failure strain up to their rounding.
+        assert!((strain - failure).abs() < 1e-9 * failure);
+        // 5e-4 f_t, 5 % of the 1 % value: the closed form is that of small strains, and the
+        // uniaxial curve at strains of a few 1e-2 differs from it by the finite-strain
+        // nonlinearity of the EOS and the logarithmic deviator (the dissipation test above).
+        assert!((stress / c.tensile_strength - 0.01).abs() < 5e-4, "band {band}: {stress} Pa");
+    }
+}
+
+#[test]
 fn uniaxial_compression_peaks_at_the_compressive_strength() {
     let c = paper_concrete();
     let curve = uniaxial(&c, -2e-6, 2500, 0.005);

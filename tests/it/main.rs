@@ -15,6 +15,7 @@ mod patch;
 mod report;
 mod sample;
 mod scene_files;
+mod separation;
 mod shard;
 mod slurm;
 mod stability;

@@ -170,24 +170,25 @@ fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
 }
 
 #[test]
-fn without_bond_cutting_damage_stays_in_the_stress() {
-    // The coarse paper target for 60 us, the projectile crushing and cracking the plate: by default
-    // damage weakens bonds and fails particles; with `damage_cuts_bonds = false` the same damage
-    // acts in the stress alone, so no bond breaks and no particle fails, and the balance still closes.
-    for cuts in [true, false] {
-        let (summary, m) = coarse_paper_target("60e-6", &format!("damage_cuts_bonds = {cuts}"));
+fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
+    // The coarse paper target for 60 us, the projectile crushing and cracking the plate. "damage"
+    // weakens bonds and fails particles; "stretch" cuts bonds but fails no particle by damage;
+    // "never" leaves the same damage in the stress alone: no bond breaks and no particle fails.
+    for separation in ["damage", "stretch", "never"] {
+        let (summary, m) = coarse_paper_target("60e-6", &format!("separation = \"{separation}\""));
         println!(
-            "damage_cuts_bonds = {cuts}: damaged {:.4}, failed {}, broken bonds {}, energy error {:.2e}",
+            "{separation}: damaged {:.4}, failed {}, broken bonds {}, energy error {:.2e}",
             m.damage.damaged_fraction_1,
             summary.deletions.failed,
             summary.broken_bonds,
             summary.max_relative_energy_error
         );
         assert!(m.damage.damaged_fraction_1 > 0.0, "the projectile must damage the plate");
-        if cuts {
-            assert!(summary.deletions.failed > 0 && summary.broken_bonds > 0, "{:?}", summary.deletions);
-        } else {
-            assert_eq!((summary.deletions.failed, summary.broken_bonds), (0, 0));
+        let (failed, broken) = (summary.deletions.failed, summary.broken_bonds);
+        match separation {
+            "damage" => assert!(failed > 0 && broken > 0, "{:?}", summary.deletions),
+            "stretch" => assert!(failed == 0 && broken > 0, "{:?}, {broken} bonds cut", summary.deletions),
+            _ => assert_eq!((failed, broken), (0, 0)),
         }
         // PHYSICS.md §5.5's gate.
         assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
