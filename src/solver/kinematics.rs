@@ -98,10 +98,7 @@ pub fn update_material_point(
     // is an inverted particle, reported through its det F (<= 0) so that it is deleted.
     let det_f = if f.is_finite() { f.determinant().min(0.0) } else { f64::NAN };
     let failed = StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
-    let Some((rotation, stretch)) = f.polar_decomposition() else {
-        return failed;
-    };
-    let Some(f_inv) = f.inverse() else {
+    let Some((rotation, stretch, f_inv)) = f.polar_decomposition_and_inverse() else {
         return failed;
     };
     let det_f = f.determinant();

@@ -143,12 +143,19 @@ impl Mat3 {
     /// Newton's iteration R <- (R + R^-T)/2 (Higham 1986), which converges quadratically from F for
     /// det F > 0. Returns `None` for det F <= 0 or when 30 iterations do not converge.
     pub fn polar_decomposition(&self) -> Option<(Mat3, Mat3)> {
+        self.polar_decomposition_and_inverse().map(|(r, u, _)| (r, u))
+    }
+
+    /// The polar decomposition and the inverse of the matrix itself, which Newton's first iteration
+    /// computes anyway: (R, U, F^-1).
+    pub fn polar_decomposition_and_inverse(&self) -> Option<(Mat3, Mat3, Mat3)> {
         if self.determinant() <= 0.0 || !self.is_finite() {
             return None;
         }
+        let inverse = self.inverse()?;
         let mut r = *self;
-        for _ in 0..30 {
-            let inv_t = r.inverse()?.transpose();
+        for iteration in 0..30 {
+            let inv_t = if iteration == 0 { inverse } else { r.inverse()? }.transpose();
             let next = (r + inv_t) * 0.5;
             let change = (next - r).norm();
             r = next;
@@ -156,7 +163,7 @@ impl Mat3 {
             // stretches within the det F bounds of the solver.
             if change <= 1e-15 {
                 let u = r.transpose().matmul(self);
-                return Some((r, u.symmetric_part()));
+                return Some((r, u.symmetric_part(), inverse));
             }
         }
         None
