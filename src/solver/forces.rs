@@ -138,7 +138,8 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
 
 /// Pairs whose separations are taken together before their forces: the square roots and divisions
 /// of a batch are independent and overlap in the pipeline, where pair by pair each force waited on
-/// its own (a third of the pass's time). The same operations on the same values: the same bits.
+/// its own (12 % of the elastic step here, docs/PERFORMANCE.md). The same operations on the same
+/// values: the same bits.
 const BATCH: usize = 16;
 
 /// A pair's current separation x_j - x_i, its length, and the regularised inverse distances of the
