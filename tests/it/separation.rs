@@ -9,7 +9,7 @@ use heterosph::solver::{Material, Simulation};
 use std::collections::BTreeSet;
 
 /// A 40 x 10 x 10 mm bar of the paper's concrete at 2 mm, its end layers pulled apart along x at
-/// 2 m/s each, for `steps` steps.
+/// 2 m/s each; returns the simulation and the failure strain of its particles.
 fn pulled_bar(separation: &str) -> (Simulation, f64) {
     let s = scene(&format!(
         "{PAPER_CONCRETE}
