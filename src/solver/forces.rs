@@ -10,7 +10,7 @@
 //! sum in one fixed order.
 
 use super::reference::{PairRow, ReferencePairs};
-use super::tensor::{Mat3, Vec3};
+use super::tensor::{Mat3, Vec3, sub};
 use rayon::prelude::*;
 
 /// Per-run constants of the pair forces.
@@ -174,8 +174,7 @@ fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     let c = &input.constants;
     let h = c.support;
     let i = row.i;
-    let (xi0, xj0) = (row.reference[i], row.reference[j]);
-    let dx0 = [xj0[0] - xi0[0], xj0[1] - xi0[1], xj0[2] - xi0[2]];
+    let dx0 = sub(row.reference[j], row.reference[i]);
     let dw_over_r = row.dw_over_r[k];
     let Separation { dx, r, inv_soft, inv_direction } = *separation;
     let vol_ij = input.volume[i] * input.volume[j] * bond;

@@ -172,7 +172,6 @@ pub struct Simulation {
     discretisation: Discretisation,
     constraints: Vec<Constraint>,
     // Reference data, fixed for the run.
-    reference_position: Vec<Vec3>,
     mass: Vec<f64>,
     volume: Vec<f64>,
     pairs: ReferencePairs,
@@ -300,8 +299,7 @@ impl Simulation {
             constants,
             discretisation,
             constraints: body.constraints,
-            position: body.position.clone(),
-            reference_position: body.position,
+            position: body.position,
             velocity_estimate: body.velocity.clone(),
             velocity: body.velocity,
             mass: body.mass,
@@ -368,7 +366,7 @@ impl Simulation {
     }
 
     pub fn reference_position(&self) -> &[Vec3] {
-        &self.reference_position
+        self.pairs.reference()
     }
 
     pub fn position(&self) -> &[Vec3] {
@@ -851,7 +849,7 @@ impl Simulation {
         let bonded =
             |a: usize, b: usize| active[a] && active[b] && pairs.of(a).find(b).is_some_and(|k| bonds[a][k] > 0.0);
         self.collisions.find(law, &self.position, &self.loose, bonded);
-        let (x, x0, v, mass) = (&self.position, &self.reference_position, &self.velocity_estimate, &self.mass);
+        let (x, x0, v, mass) = (&self.position, self.pairs.reference(), &self.velocity_estimate, &self.mass);
         for &(a, b) in &self.collisions.pairs {
             let (a, b) = (a as usize, b as usize);
             let touch = law.touch_distance(sub(x0[b], x0[a]));
@@ -900,7 +898,7 @@ impl Simulation {
     pub fn max_displacement(&self) -> f64 {
         self.position
             .iter()
-            .zip(&self.reference_position)
+            .zip(self.pairs.reference())
             .map(|(x, x0)| {
                 let u = sub(*x, *x0);
                 dot(u, u)
@@ -928,7 +926,7 @@ impl Simulation {
         }
         let recent = &history[history.len() - SETTLING_SAMPLES..];
         let free = recent.iter().all(|s| s.projectile.is_some_and(|q| q.contact_force_n == [0.0; 3]));
-        let lowest = self.reference_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+        let lowest = self.pairs.reference().iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
         let beyond_rear = p.body.tip[2] < lowest && axial > 0.0;
         let settled = match self.numerics.stop {
             // The summed damage grew by less than 1e-6 of itself over the window.

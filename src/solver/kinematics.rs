@@ -4,7 +4,7 @@
 
 use super::material::Material;
 use super::reference::PairRow;
-use super::tensor::{Mat3, Vec3, scale};
+use super::tensor::{Mat3, Vec3, scale, sub};
 
 /// F_i = I + [-Σ_j s_ij V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j s_ij V_j (v_j - v_i) ⊗ g_ij] B_i
 /// (PHYSICS.md §1.3), s_ij the bond weights. Both are exact for affine fields whatever the positive
@@ -25,8 +25,7 @@ pub fn deformation_gradient(
     let mut dv_g = [[0.0; 3]; 3];
     for ((&j, &dw_over_r), &bond) in row.partner.iter().zip(row.dw_over_r).zip(bonds) {
         let j = j as usize;
-        let xj0 = row.reference[j];
-        let dx0 = [xj0[0] - xi0[0], xj0[1] - xi0[1], xj0[2] - xi0[2]];
+        let dx0 = sub(row.reference[j], xi0);
         let weighted = scale(-volume[j] * bond * dw_over_r, dx0);
         let (xj, vj) = (position[j], velocity[j]);
         // u_j - u_i = (x_j - x_i) - X_ij

@@ -57,11 +57,6 @@ impl PairRow<'_> {
         sub(self.reference[self.partner[k] as usize], self.reference[self.i])
     }
 
-    /// The uncorrected reference kernel gradient g_ij of the k-th pair (1/m^4).
-    pub fn gradient(&self, k: usize) -> Vec3 {
-        scale(self.dw_over_r[k], self.dx0(k))
-    }
-
     /// Where partner j sits in the row, if it is one.
     pub fn find(&self, j: usize) -> Option<usize> {
         self.partner.binary_search(&(j as u32)).ok()
@@ -111,6 +106,11 @@ impl ReferencePairs {
             hourglass_weight: &self.hourglass_weight[rows],
             reference: &self.reference,
         }
+    }
+
+    /// The reference positions X the pairs were built from.
+    pub fn reference(&self) -> &[Vec3] {
+        &self.reference
     }
 
     /// Where the partners j > i start in row i.
