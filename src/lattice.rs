@@ -2,6 +2,7 @@
 //! Geometry only; shared by the scene, the heterogeneity fields, the metrics and the pictures.
 
 use crate::solver::tensor::Vec3;
+use rand::{RngExt, SeedableRng};
 
 /// A regular cubic lattice: particle (ix, iy, iz) sits at origin + (i + 1/2) spacing and has
 /// index ix + nx (iy + ny iz).
@@ -38,5 +39,30 @@ impl Lattice {
     /// Whether a lattice cell lies within `layers` layers of the min (or max) face of axis `a`.
     pub fn near_face(&self, c: [usize; 3], axis: usize, min_side: bool, layers: usize) -> bool {
         if min_side { c[axis] < layers } else { c[axis] + layers >= self.counts[axis] }
+    }
+}
+
+/// Where the particles sit: on the lattice's sites, or each moved off its site by a seeded uniform
+/// random fraction of the spacing per coordinate. The jitter breaks the lattice's symmetries (planes
+/// of particles, a column on the impact axis) while keeping its cells: volumes and the particle
+/// numbering stay those of the lattice.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Packing {
+    /// Largest move per coordinate, in spacings.
+    pub jitter: f64,
+    pub seed: u64,
+}
+
+impl Packing {
+    /// The particle positions, in lattice index order; with no jitter exactly the sites.
+    pub fn positions(&self, lattice: &Lattice) -> Vec<Vec3> {
+        let sites = (0..lattice.len()).map(|i| lattice.position(lattice.cell(i)));
+        if self.jitter == 0.0 {
+            return sites.collect();
+        }
+        // One stream drawn in index order, so the packing depends on the seed alone.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.seed);
+        let reach = self.jitter * lattice.spacing;
+        sites.map(|x| x.map(|c| c + reach * (2.0 * rng.random::<f64>() - 1.0))).collect()
     }
 }

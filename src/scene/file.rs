@@ -35,6 +35,12 @@ pub struct BlockFile {
     /// Position of the block's lower corner (m, default the origin).
     #[serde(default)]
     pub origin_m: [f64; 3],
+    /// Largest move of a particle off its lattice site, per coordinate, in spacings (default 0: on
+    /// the sites). An irregular packing has no planes of particles and no column on an axis.
+    #[serde(default)]
+    pub jitter_spacings: f64,
+    /// Seed of the jitter's random moves (default 0); the same seed gives the same packing.
+    pub jitter_seed: Option<u64>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

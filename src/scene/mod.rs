@@ -7,7 +7,7 @@ pub mod file;
 pub mod heterogeneity;
 pub mod projectile;
 
-pub use crate::lattice::Lattice;
+pub use crate::lattice::{Lattice, Packing};
 use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Separation, Setup, tensor::Vec3};
 use file::{Axis, Face, SceneFile};
 use std::fmt::Debug;
@@ -71,6 +71,7 @@ pub struct BoundarySet {
 pub struct Scene {
     pub name: String,
     pub lattice: Lattice,
+    pub packing: Packing,
     pub material: Material,
     pub initial_velocity: Vec3,
     pub boundaries: Vec<BoundarySet>,
@@ -101,6 +102,7 @@ impl Scene {
     /// Validates a parsed file; `default_name` names the scene when the file does not.
     pub fn validate(file: SceneFile, default_name: &str) -> Result<Scene, Invalid> {
         let lattice = validate_block(&file.block)?;
+        let packing = validate_packing(&file.block)?;
         let m = &file.material;
         for (key, value) in [
             ("density_kg_m3", m.density_kg_m3),
@@ -157,6 +159,7 @@ impl Scene {
         Ok(Scene {
             name,
             lattice,
+            packing,
             material,
             initial_velocity,
             boundaries,
@@ -180,7 +183,7 @@ impl Scene {
         let lattice = &self.lattice;
         let n = lattice.len();
         let cell_volume = lattice.spacing.powi(3);
-        let position = (0..n).map(|i| lattice.position(lattice.cell(i))).collect();
+        let position = self.packing.positions(lattice);
         let constraints = (0..n).filter_map(|i| self.constraint_of(i)).collect();
         let density = self.material.elastic().density;
         let mut mass = vec![density * cell_volume; n];
@@ -292,6 +295,29 @@ fn validate_block(block: &file::BlockFile) -> Result<Lattice, Invalid> {
         return Err(invalid("[block] particles", counts, format!("more than {MAX_PARTICLES} particles")));
     }
     Ok(Lattice { origin: block.origin_m, counts, spacing })
+}
+
+/// Half a spacing between neighbours at the least: beyond a quarter spacing of jitter two particles
+/// could come closer than that, and their cells would no longer describe their volumes.
+const MAX_JITTER_SPACINGS: f64 = 0.25;
+
+fn validate_packing(block: &file::BlockFile) -> Result<Packing, Invalid> {
+    let jitter = block.jitter_spacings;
+    if !(0.0..=MAX_JITTER_SPACINGS).contains(&jitter) {
+        return Err(invalid(
+            "[block] jitter_spacings",
+            jitter,
+            format!("must be within [0, {MAX_JITTER_SPACINGS}] spacings (the largest move off a lattice site per coordinate)"),
+        ));
+    }
+    if jitter == 0.0 && let Some(seed) = block.jitter_seed {
+        return Err(invalid(
+            "[block] jitter_seed",
+            seed,
+            "moves nothing without [block] jitter_spacings > 0; give both or neither",
+        ));
+    }
+    Ok(Packing { jitter, seed: block.jitter_seed.unwrap_or(0) })
 }
 
 fn validate_boundary(k: usize, b: &file::BoundaryFile, lattice: &Lattice) -> Result<BoundarySet, Invalid> {

@@ -78,11 +78,12 @@ fn angular_spectrum_separates_fourfold_from_one_sided_damage() {
 }
 
 /// The paper target at 10 mm (45 x 45 x 5 particles: the same physics, 8x fewer particles), ending at
-/// `end_time_s` (a TOML number) with `numerics` added to its [numerics], run: its summary and metrics.
-fn coarse_paper_target(end_time_s: &str, numerics: &str) -> (RunSummary, metrics::Metrics) {
+/// `end_time_s` (a TOML number) with `block` and `numerics` added to its [block] and [numerics], run:
+/// its summary and metrics.
+fn coarse_paper_target(end_time_s: &str, block: &str, numerics: &str) -> (RunSummary, metrics::Metrics) {
     let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
         .unwrap()
-        .replace("spacing_m = 0.005", "spacing_m = 0.01")
+        .replace("spacing_m = 0.005", &format!("spacing_m = 0.01\n{block}"))
         .replace("end_time_s = 300e-6", &format!("end_time_s = {end_time_s}"))
         .replace("[numerics]", &format!("[numerics]\n{numerics}"));
     let scene = Scene::parse(&text, std::path::Path::new("paper-target-coarse.toml")).unwrap();
@@ -94,7 +95,7 @@ fn coarse_paper_target(end_time_s: &str, numerics: &str) -> (RunSummary, metrics
 
 #[test]
 fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_damage() {
-    let (summary, m) = coarse_paper_target("300e-6", "");
+    let (summary, m) = coarse_paper_target("300e-6", "", "");
     assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
     let p = m.projectile.unwrap();
     println!(
@@ -165,7 +166,7 @@ fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
 fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
     // The paper target at 10 mm for 2 us, before the first crack: nothing is damaged, and the
     // fraction must be +0.0 (an empty float sum is -0.0, which the summary printed as "-0.0000").
-    let (_, m) = coarse_paper_target("2e-6", "");
+    let (_, m) = coarse_paper_target("2e-6", "", "");
     assert_eq!(m.damage.damaged_fraction_1.to_bits(), 0.0f64.to_bits(), "{}", m.damage.damaged_fraction_1);
 }
 
@@ -175,7 +176,7 @@ fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
     // weakens bonds and fails particles; "stretch" cuts bonds but fails no particle by damage;
     // "never" leaves the same damage in the stress alone: no bond breaks and no particle fails.
     for separation in ["damage", "stretch", "never"] {
-        let (summary, m) = coarse_paper_target("60e-6", &format!("separation = \"{separation}\""));
+        let (summary, m) = coarse_paper_target("60e-6", "", &format!("separation = \"{separation}\""));
         println!(
             "{separation}: damaged {:.4}, failed {}, broken bonds {}, energy error {:.2e}",
             m.damage.damaged_fraction_1,
@@ -193,4 +194,25 @@ fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
         // PHYSICS.md §5.5's gate.
         assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
     }
+}
+
+#[test]
+fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry() {
+    // The most irregular packing a scene may ask for, with bonds cut by stretch (the Hanchak model):
+    // every neighbourhood differs, so this is the hard case for the shape matrices and the contact.
+    let regular = coarse_paper_target("300e-6", "", "separation = \"stretch\"");
+    let (summary, m) = coarse_paper_target("300e-6", "jitter_spacings = 0.25", "separation = \"stretch\"");
+    let (v_regular, v) = (regular.1.projectile.unwrap().residual_velocity_m_s, m.projectile.unwrap().residual_velocity_m_s);
+    println!(
+        "jittered: {:?}, V_r {v:.1} m/s (regular {v_regular:.1}), A {:.2e} (regular {:.2e}), energy error {:.2e}",
+        summary.stop_reason, m.symmetry.asymmetry_index, regular.1.symmetry.asymmetry_index, summary.max_relative_energy_error
+    );
+    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
+    assert!(m.projectile.unwrap().perforated);
+    // PHYSICS.md §5.5's gate.
+    assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
+    // The packing reached the solver: the regular plate keeps its D4 symmetry to round-off (< 1e-6,
+    // as above), the jittered one cracks along its own weak paths (0.21 measured; 0.01 is far above
+    // round-off and far below it).
+    assert!(regular.1.symmetry.asymmetry_index < 1e-6 && m.symmetry.asymmetry_index > 0.01, "{:?}", m.symmetry);
 }

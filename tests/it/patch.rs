@@ -1,6 +1,8 @@
 //! Patch tests: the corrected deformation gradient and its rate are exact for affine fields whatever
-//! the particle volumes (PHYSICS.md §1.3), which the paper's weight heterogeneity relies on.
+//! the particle volumes and positions (PHYSICS.md §1.3), which the paper's weight heterogeneity and
+//! the jittered packings rely on.
 
+use heterosph::lattice::{Lattice, Packing};
 use heterosph::solver::kernel::{Kernel, KernelKind};
 use heterosph::solver::kinematics::deformation_gradient;
 use heterosph::solver::neighbours::NeighbourList;
@@ -12,41 +14,39 @@ use rand_chacha::ChaCha8Rng;
 #[test]
 fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
     let spacing = 0.005;
-    let mut reference = Vec::new();
-    for k in 0..10 {
-        for j in 0..10 {
-            for i in 0..10 {
-                reference.push([i, j, k].map(|c| (c as f64 + 0.5) * spacing));
-            }
-        }
-    }
+    let lattice = Lattice { origin: [0.0; 3], counts: [10, 10, 10], spacing };
     let mut rng = ChaCha8Rng::seed_from_u64(42);
-    // Volumes oscillated by up to ±90 %, as the paper's strongest mass oscillation.
-    let volume: Vec<f64> =
-        reference.iter().map(|_| spacing.powi(3) * (1.0 + 0.9 * (2.0 * rng.random::<f64>() - 1.0))).collect();
-    let a = Mat3([[0.02, -0.05, 0.01], [0.03, -0.01, 0.04], [-0.02, 0.06, 0.015]]);
-    let rate = Mat3([[120.0, -30.0, 5.0], [10.0, -80.0, 45.0], [-60.0, 25.0, 15.0]]);
-    let translation: Vec3 = [1e-4, -2e-4, 3e-4];
-    let position: Vec<Vec3> = reference.iter().map(|&x| add(add(x, a.mul_vec(x)), translation)).collect();
-    let velocity: Vec<Vec3> = reference.iter().map(|&x| add(rate.mul_vec(x), [3.0, 1.0, -2.0])).collect();
+    // On the lattice's sites and on the most irregular packing a scene may ask for ([block]
+    // jitter_spacings = 0.25): the correction makes F exact whatever the particles' arrangement.
+    for packing in [Packing::default(), Packing { jitter: 0.25, seed: 3 }] {
+        let reference = packing.positions(&lattice);
+        // Volumes oscillated by up to ±90 %, as the paper's strongest mass oscillation.
+        let volume: Vec<f64> =
+            reference.iter().map(|_| spacing.powi(3) * (1.0 + 0.9 * (2.0 * rng.random::<f64>() - 1.0))).collect();
+        let a = Mat3([[0.02, -0.05, 0.01], [0.03, -0.01, 0.04], [-0.02, 0.06, 0.015]]);
+        let rate = Mat3([[120.0, -30.0, 5.0], [10.0, -80.0, 45.0], [-60.0, 25.0, 15.0]]);
+        let translation: Vec3 = [1e-4, -2e-4, 3e-4];
+        let position: Vec<Vec3> = reference.iter().map(|&x| add(add(x, a.mul_vec(x)), translation)).collect();
+        let velocity: Vec<Vec3> = reference.iter().map(|&x| add(rate.mul_vec(x), [3.0, 1.0, -2.0])).collect();
 
-    for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
-        let kernel = Kernel::new(kind, 1.2 * spacing);
-        let neighbours = NeighbourList::build(&reference, kernel.support());
-        let pairs = ReferencePairs::build(&reference, &neighbours, &kernel);
-        // Random bond weights too, as damage leaves them: F stays exact for any positive weights.
-        let mut bonds = intact_bonds(&pairs);
-        bonds.iter_mut().flatten().for_each(|s| *s = 0.05 + 0.95 * rng.random::<f64>());
-        let b = shape_inverses(&pairs, &bonds, &volume, true).unwrap();
-        let mut worst = (0.0f64, 0.0f64);
-        for (i, b_i) in b.iter().enumerate() {
-            let (f, f_rate) = deformation_gradient(pairs.of(i), &bonds[i], &volume, &position, &velocity, b_i);
-            worst.0 = worst.0.max((f - (Mat3::IDENTITY + a)).norm());
-            worst.1 = worst.1.max((f_rate - rate).norm() / rate.norm());
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let kernel = Kernel::new(kind, 1.2 * spacing);
+            let neighbours = NeighbourList::build(&reference, kernel.support());
+            let pairs = ReferencePairs::build(&reference, &neighbours, &kernel);
+            // Random bond weights too, as damage leaves them: F stays exact for any positive weights.
+            let mut bonds = intact_bonds(&pairs);
+            bonds.iter_mut().flatten().for_each(|s| *s = 0.05 + 0.95 * rng.random::<f64>());
+            let b = shape_inverses(&pairs, &bonds, &volume, true).unwrap();
+            let mut worst = (0.0f64, 0.0f64);
+            for (i, b_i) in b.iter().enumerate() {
+                let (f, f_rate) = deformation_gradient(pairs.of(i), &bonds[i], &volume, &position, &velocity, b_i);
+                worst.0 = worst.0.max((f - (Mat3::IDENTITY + a)).norm());
+                worst.1 = worst.1.max((f_rate - rate).norm() / rate.norm());
+            }
+            // 1e-12 (the bound): the sums cancel to round-off, ~1e-14 here, corners included.
+            assert!(worst.0 < 1e-12, "{kind:?}, {packing:?}: |F - (I + A)| = {:e}", worst.0);
+            assert!(worst.1 < 1e-12, "{kind:?}, {packing:?}: |Fdot - L| / |L| = {:e}", worst.1);
         }
-        // 1e-12 (the bound): the sums cancel to round-off, ~1e-14 here, corners included.
-        assert!(worst.0 < 1e-12, "{kind:?}: |F - (I + A)| = {:e}", worst.0);
-        assert!(worst.1 < 1e-12, "{kind:?}: |Fdot - L| / |L| = {:e}", worst.1);
     }
 }
 
