@@ -307,10 +307,14 @@ fn validate_packing(block: &file::BlockFile) -> Result<Packing, Invalid> {
         return Err(invalid(
             "[block] jitter_spacings",
             jitter,
-            format!("must be within [0, {MAX_JITTER_SPACINGS}] spacings (the largest move off a lattice site per coordinate)"),
+            format!(
+                "must be within [0, {MAX_JITTER_SPACINGS}] spacings (the largest move off a lattice site per coordinate)"
+            ),
         ));
     }
-    if jitter == 0.0 && let Some(seed) = block.jitter_seed {
+    if jitter == 0.0
+        && let Some(seed) = block.jitter_seed
+    {
         return Err(invalid(
             "[block] jitter_seed",
             seed,

@@ -202,10 +202,14 @@ fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry()
     // every neighbourhood differs, so this is the hard case for the shape matrices and the contact.
     let regular = coarse_paper_target("300e-6", "", "separation = \"stretch\"");
     let (summary, m) = coarse_paper_target("300e-6", "jitter_spacings = 0.25", "separation = \"stretch\"");
-    let (v_regular, v) = (regular.1.projectile.unwrap().residual_velocity_m_s, m.projectile.unwrap().residual_velocity_m_s);
+    let (v_regular, v) =
+        (regular.1.projectile.unwrap().residual_velocity_m_s, m.projectile.unwrap().residual_velocity_m_s);
     println!(
         "jittered: {:?}, V_r {v:.1} m/s (regular {v_regular:.1}), A {:.2e} (regular {:.2e}), energy error {:.2e}",
-        summary.stop_reason, m.symmetry.asymmetry_index, regular.1.symmetry.asymmetry_index, summary.max_relative_energy_error
+        summary.stop_reason,
+        m.symmetry.asymmetry_index,
+        regular.1.symmetry.asymmetry_index,
+        summary.max_relative_energy_error
     );
     assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
     assert!(m.projectile.unwrap().perforated);
