@@ -315,11 +315,7 @@ fn validate_packing(block: &file::BlockFile) -> Result<Packing, Invalid> {
     if jitter == 0.0
         && let Some(seed) = block.jitter_seed
     {
-        return Err(invalid(
-            "[block] jitter_seed",
-            seed,
-            "moves nothing without [block] jitter_spacings > 0; give both or neither",
-        ));
+        return Err(invalid("[block] jitter_seed", seed, "moves nothing unless [block] jitter_spacings > 0"));
     }
     Ok(Packing { jitter, seed: block.jitter_seed.unwrap_or(0) })
 }
