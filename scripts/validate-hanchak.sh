@@ -7,7 +7,7 @@
 # campaigns/hanchak1992.toml (12.7 mm; homogeneous and a random field x 8 seeds at every velocity, 63
 # simulations) and writes its comparison, with the 8.9 mm sweep as the finer run, into
 # docs/VALIDATION_ENSEMBLE.md. Interrupted, it resumes where it stopped. Cost on 2 cores (2026-12-16):
-# ~30 min for the sweep, ~25 min for the fine check, ~20 min for the scatter, ~1 h more for --full.
+# ~20 min for the sweep, ~25 min for the fine check, ~15 min for the scatter, ~50 min more for --full.
 # --compare-only writes the comparisons from what is committed, running nothing.
 # Usage: scripts/validate-hanchak.sh [--full] [--compare-only] [--threads N]
 set -euo pipefail
