@@ -200,15 +200,15 @@ fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
 fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry() {
     // The most irregular packing a scene may ask for, with bonds cut by stretch (the Hanchak model):
     // every neighbourhood differs, so this is the hard case for the shape matrices and the contact.
-    let regular = coarse_paper_target("300e-6", "", "separation = \"stretch\"");
+    let (_, regular) = coarse_paper_target("300e-6", "", "separation = \"stretch\"");
     let (summary, m) = coarse_paper_target("300e-6", "jitter_spacings = 0.25", "separation = \"stretch\"");
     let (v_regular, v) =
-        (regular.1.projectile.unwrap().residual_velocity_m_s, m.projectile.unwrap().residual_velocity_m_s);
+        (regular.projectile.unwrap().residual_velocity_m_s, m.projectile.unwrap().residual_velocity_m_s);
     println!(
         "jittered: {:?}, V_r {v:.1} m/s (regular {v_regular:.1}), A {:.2e} (regular {:.2e}), energy error {:.2e}",
         summary.stop_reason,
         m.symmetry.asymmetry_index,
-        regular.1.symmetry.asymmetry_index,
+        regular.symmetry.asymmetry_index,
         summary.max_relative_energy_error
     );
     assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
@@ -218,5 +218,5 @@ fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry()
     // The packing reached the solver: the regular plate keeps its D4 symmetry to round-off (< 1e-6,
     // as above), the jittered one cracks along its own weak paths (0.21 measured; 0.01 is far above
     // round-off and far below it).
-    assert!(regular.1.symmetry.asymmetry_index < 1e-6 && m.symmetry.asymmetry_index > 0.01, "{:?}", m.symmetry);
+    assert!(regular.symmetry.asymmetry_index < 1e-6 && m.symmetry.asymmetry_index > 0.01, "{:?}", m.symmetry);
 }
