@@ -44,8 +44,8 @@ impl Lattice {
 
 /// Where the particles sit: on the lattice's sites, or each moved off its site by a seeded uniform
 /// random fraction of the spacing per coordinate. The jitter breaks the lattice's symmetries (planes
-/// of particles, a column on the impact axis) while keeping its cells: volumes and the particle
-/// numbering stay those of the lattice.
+/// of particles, a column on the impact axis) while keeping its cells: volumes, the particle
+/// numbering and the heterogeneity fields (sampled at the sites) stay those of the lattice.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Packing {
     /// Largest move per coordinate, in spacings.
