@@ -15,6 +15,9 @@ use rand_chacha::ChaCha8Rng;
 fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
     let spacing = 0.005;
     let lattice = Lattice { origin: [0.0; 3], counts: [10, 10, 10], spacing };
+    let a = Mat3([[0.02, -0.05, 0.01], [0.03, -0.01, 0.04], [-0.02, 0.06, 0.015]]);
+    let rate = Mat3([[120.0, -30.0, 5.0], [10.0, -80.0, 45.0], [-60.0, 25.0, 15.0]]);
+    let translation: Vec3 = [1e-4, -2e-4, 3e-4];
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     // On the lattice's sites and on the most irregular packing a scene may ask for ([block]
     // jitter_spacings = 0.25): the correction makes F exact whatever the particles' arrangement.
@@ -23,9 +26,6 @@ fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
         // Volumes oscillated by up to ±90 %, as the paper's strongest mass oscillation.
         let volume: Vec<f64> =
             reference.iter().map(|_| spacing.powi(3) * (1.0 + 0.9 * (2.0 * rng.random::<f64>() - 1.0))).collect();
-        let a = Mat3([[0.02, -0.05, 0.01], [0.03, -0.01, 0.04], [-0.02, 0.06, 0.015]]);
-        let rate = Mat3([[120.0, -30.0, 5.0], [10.0, -80.0, 45.0], [-60.0, 25.0, 15.0]]);
-        let translation: Vec3 = [1e-4, -2e-4, 3e-4];
         let position: Vec<Vec3> = reference.iter().map(|&x| add(add(x, a.mul_vec(x)), translation)).collect();
         let velocity: Vec<Vec3> = reference.iter().map(|&x| add(rate.mul_vec(x), [3.0, 1.0, -2.0])).collect();
 
