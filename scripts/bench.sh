@@ -14,7 +14,8 @@ bin=${HETEROSPH_BIN:-target/release/heterosph}
 [ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
 work=$(mktemp -d -t heterosph-bench.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-rate() { grep -o 'setup [0-9.]* s; [0-9]* steps.*threads)' ; }
+# The step rate, then the ms/step of each part of the step.
+rate() { grep -o -e 'setup [0-9.]* s; [0-9]* steps.*threads)' -e 'ms/step in .*' ; }
 
 if [ "$quick" != "--scaling-only" ]; then
 echo "== step rate, paper lattice (81 000 particles, elastic)"

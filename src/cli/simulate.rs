@@ -100,6 +100,16 @@ pub fn run(args: Args) -> Result<Outcome> {
         100.0 * summary.max_relative_energy_error,
         summary.stop_reason
     );
+    let (t, per_step) = (&summary.phase_times, 1e3 / summary.steps.max(1) as f64);
+    eprintln!(
+        "{}: ms/step in bonds {:.2}, pass 1 (stress) {:.2}, pass 2 (pair forces) {:.2}, contact {:.2}, rest of the step {:.2}",
+        scene.name,
+        t.bonds_s * per_step,
+        t.stress_s * per_step,
+        t.pair_forces_s * per_step,
+        t.contact_s * per_step,
+        (t.step_s - t.bonds_s - t.stress_s - t.pair_forces_s - t.contact_s) * per_step,
+    );
     eprintln!("wrote {}", out.display());
     if let Some(frames) = frames {
         let frames = frames.with_context(|| {

@@ -146,7 +146,25 @@ pub struct RunSummary {
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
     pub max_relative_energy_error: f64,
+    /// Where the steps' wall time went.
+    pub phase_times: PhaseTimes,
     pub history: Vec<HistorySample>,
+}
+
+/// Wall time of the parts of a step (s), summed over the run: where the solver's time goes
+/// (docs/PERFORMANCE.md). Timing only; nothing in the results depends on it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PhaseTimes {
+    /// Bond updates, and the shape matrices rebuilt where bonds changed.
+    pub bonds_s: f64,
+    /// Pass 1: F and its rate, the polar decomposition and the stress update.
+    pub stress_s: f64,
+    /// Pass 2: the pair forces (stress, viscosity, hourglass control).
+    pub pair_forces_s: f64,
+    /// Particle and projectile contact, and the energy books of the forces.
+    pub contact_s: f64,
+    /// All of `step` (the parts above plus the kicks, the drift and the checks).
+    pub step_s: f64,
 }
 
 /// Particles deleted, by why (each particle counted once, under its first cause).
@@ -227,6 +245,7 @@ pub struct Simulation {
     steps: u64,
     dt: f64,
     first_dt: Option<f64>,
+    phase_times: PhaseTimes,
 }
 
 impl Simulation {
@@ -343,6 +362,7 @@ impl Simulation {
             steps: 0,
             dt: 0.0,
             first_dt: None,
+            phase_times: PhaseTimes::default(),
         };
         sim.apply_constraints();
         sim.velocity_estimate.clone_from(&sim.velocity);
@@ -464,6 +484,7 @@ impl Simulation {
 
     /// One velocity-Verlet step (PHYSICS.md §1.8). Returns the divergence if the new state is unphysical.
     pub fn step(&mut self) -> Result<(), String> {
+        let step_started = Instant::now();
         let dt = self.stable_time_step();
         if !(dt.is_finite() && dt > 0.0) {
             return Err(format!("time step {dt:e} s is not positive and finite"));
@@ -510,8 +531,13 @@ impl Simulation {
         // Bonds first: F, the stress and P B of pass 1 and the forces of pass 2 must use the same bond
         // weights, or the booked stress power and the forces' work differ by P ds/dt every step (a
         // first-order energy error that reached 30 % of E0 where crushed particles lose their bonds).
+        let bonding = Instant::now();
         self.update_bonds();
+        let bonded = Instant::now();
         self.compute_stress(dt);
+        let stressed = Instant::now();
+        self.phase_times.bonds_s += (bonded - bonding).as_secs_f64();
+        self.phase_times.stress_s += (stressed - bonded).as_secs_f64();
         if let Some(i) = self.det_f.iter().position(|d| d.is_nan()) {
             return Err(format!("non-finite state at particle {i}, t = {:.6e} s", self.time + dt));
         }
@@ -566,6 +592,7 @@ impl Simulation {
         self.boundary_force_buffer = old_boundary_forces;
         self.time += dt;
         self.steps += 1;
+        self.phase_times.step_s += step_started.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -801,7 +828,10 @@ impl Simulation {
             deformation_gradient: &self.deformation_gradient,
             pk1_corrected: &self.pk1_corrected,
         };
+        let started = Instant::now();
         pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force);
+        let paired = Instant::now();
+        self.phase_times.pair_forces_s += (paired - started).as_secs_f64();
         self.collide();
         let contact = self.projectile.map(|p| (p, contact_box(&p)));
         let (v_half, mass, x, v_est) = (&self.velocity, &self.mass, &self.position, &self.velocity_estimate);
@@ -835,6 +865,7 @@ impl Simulation {
                 *e_contact -= dot(mean(force.contact, new.contact), relative_drift);
             });
         std::mem::swap(&mut self.force, &mut self.new_force);
+        self.phase_times.contact_s += paired.elapsed().as_secs_f64();
     }
 
     /// Particle-particle contact forces into `new_force[..].collision`, summed in the sorted pair
@@ -1040,6 +1071,7 @@ impl Simulation {
             broken_bonds: self.broken_bonds(),
             energy: self.energy(),
             max_relative_energy_error,
+            phase_times: self.phase_times,
             history,
         }
     }
@@ -1210,5 +1242,23 @@ mod tests {
         );
         // Friction forces are pair forces too: momentum to round-off.
         assert!(rough.momentum_error < 1e-12, "momentum error {:e}", rough.momentum_error);
+    }
+
+    /// The phase times are parts of the step's time: none negative, together no more than the
+    /// steps took, and the steps no longer than the run. The two passes always do work.
+    #[test]
+    fn the_phase_times_are_parts_of_the_run() {
+        let text = "[block]\nsize_m = [0.05, 0.05, 0.05]\nspacing_m = 0.01\n\
+             [material]\ndensity_kg_m3 = 2207.0\nbulk_modulus_pa = 14.15e9\nshear_modulus_pa = 12.92e9\n\
+             [initial]\nvelocity_m_s = [0.0, 0.0, -5.0]\n\
+             [numerics]\nend_time_s = 2e-5\n";
+        let scene = Scene::parse(text, std::path::Path::new("phases.toml")).unwrap();
+        let summary = Simulation::new(scene.setup()).unwrap().run();
+        let t = summary.phase_times;
+        let parts = [t.bonds_s, t.stress_s, t.pair_forces_s, t.contact_s];
+        assert!(parts.iter().all(|&p| p >= 0.0), "{t:?}");
+        assert!(t.stress_s > 0.0 && t.pair_forces_s > 0.0, "{t:?}");
+        assert!(parts.iter().sum::<f64>() <= t.step_s, "{t:?}");
+        assert!(t.step_s <= summary.wall_time_s, "{t:?} against {} s", summary.wall_time_s);
     }
 }

@@ -28,7 +28,7 @@ pub use body::{Body, Constraint, Numerics, Separation, Setup, StopRule};
 pub use collision::CollisionLaw;
 pub use concrete::Concrete;
 pub use energy::EnergyLedger;
-pub use integrator::{Deletions, RunSummary, SetupError, Simulation, StopReason};
+pub use integrator::{Deletions, PhaseTimes, RunSummary, SetupError, Simulation, StopReason};
 pub use kernel::{Kernel, KernelKind};
 pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};

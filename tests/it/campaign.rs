@@ -90,7 +90,7 @@ fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> 
         v.as_object_mut().unwrap().remove("wall_time_s");
         v.as_object_mut().unwrap().remove("result_of");
         let summary = v["summary"].as_object_mut().unwrap();
-        for timing in ["wall_time_s", "particle_steps_per_s", "threads"] {
+        for timing in ["wall_time_s", "particle_steps_per_s", "threads", "phase_times"] {
             summary.remove(timing);
         }
         out.insert(v["job_id"].as_str().unwrap().to_string(), v);
