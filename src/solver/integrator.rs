@@ -369,6 +369,8 @@ impl Simulation {
         // Forces at t = 0 (a zero step: no stress increment, no energy).
         sim.compute_stress(0.0);
         sim.compute_forces(0.0);
+        // The phase times are the steps' alone.
+        sim.phase_times = PhaseTimes::default();
         sim.initial_energy = sim.kinetic_energy() + sim.projectile_kinetic_energy();
         Ok(sim)
     }
