@@ -4,10 +4,10 @@
 //! subtracted from j: half the work of a gather over full rows, and momentum conserved to the last
 //! bit. Does not integrate.
 //!
-//! The scatter stays deterministic under any thread count: particles are cut into fixed blocks at
-//! least as long as the widest index span of a pair, so a block's pairs write only into itself and
-//! the next block. Blocks b = c (mod 3) run in parallel in phase c, which leaves every particle's
-//! sum in one fixed order.
+//! The scatter stays deterministic under any thread count: particles are cut into fixed blocks (a
+//! quarter of the widest index span of a pair, or more), so a block's pairs write only into itself
+//! and the next `reach` blocks. Blocks b = c (mod reach + 1) write disjoint windows and run in
+//! parallel in phase c, which leaves every particle's sum in one fixed order.
 
 use super::reference::{PairRow, ReferencePairs};
 use super::tensor::{Mat3, Vec3, sub};
@@ -92,24 +92,26 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
     out: &mut [ParticleForce],
 ) {
     out.fill(ParticleForce::default());
-    let block = pairs.block_size();
-    for phase in 0..3 {
-        let mut chunks: Vec<Option<&mut [ParticleForce]>> = out.chunks_mut(block).map(Some).collect();
+    let (block, n) = (pairs.block_size(), out.len());
+    // Block b writes into blocks b..=b + reach: blocks `stride` apart write disjoint windows.
+    let stride = pairs.block_reach() + 1;
+    for phase in 0..stride {
         let mut tasks = Vec::new();
-        for b in (phase..chunks.len()).step_by(3) {
-            let next = chunks.get_mut(b + 1).and_then(Option::take);
-            if let Some(own) = chunks[b].take() {
-                tasks.push((b * block, own, next));
-            }
+        let (mut rest, mut rest_start) = (&mut out[..], 0);
+        for b in (phase..n.div_ceil(block)).step_by(stride) {
+            let start = b * block;
+            let window_end = ((b + stride) * block).min(n);
+            let (window, tail) = std::mem::take(&mut rest)[start - rest_start..].split_at_mut(window_end - start);
+            tasks.push((start, window));
+            (rest, rest_start) = (tail, window_end);
         }
-        tasks.into_par_iter().for_each(|(start, own, mut next)| {
-            let end = start + own.len();
-            for i in start..end {
+        tasks.into_par_iter().for_each(|(start, window)| {
+            for i in start..(start + block).min(n) {
                 let row = pairs.of(i);
                 let upper = pairs.upper_start(i);
                 // Row i's own pairs add to a local copy: nothing else writes to i meanwhile (its partners
                 // here are all j > i), so the sum and its order are those of adding in place.
-                let mut own_i = own[i - start];
+                let mut own_i = window[i - start];
                 let mut separations = [Separation::default(); BATCH];
                 for first in (upper..row.len()).step_by(BATCH) {
                     let batch = first..row.len().min(first + BATCH);
@@ -123,14 +125,10 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
                         let j = row.partner[k] as usize;
                         let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, s, input);
                         own_i.add(1.0, &f);
-                        if j < end {
-                            own[j - start].add(-1.0, &f);
-                        } else if let Some(next) = next.as_deref_mut() {
-                            next[j - end].add(-1.0, &f);
-                        }
+                        window[j - start].add(-1.0, &f);
                     }
                 }
-                own[i - start] = own_i;
+                window[i - start] = own_i;
             }
         });
     }

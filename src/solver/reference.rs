@@ -26,8 +26,11 @@ pub struct ReferencePairs {
     reference: Vec<Vec3>,
     /// Per row, the position of the first partner j > i: the upper half the pair forces run over.
     upper: Vec<u32>,
-    /// Particles per block of the deterministic scatter: at least the largest j - i of a pair.
+    /// Particles per block of the deterministic scatter: at least 1/SPAN_BLOCKS of the largest j - i
+    /// of a pair.
     block_size: usize,
+    /// The largest j - i of a pair.
+    span: usize,
 }
 
 /// Row i of the reference pairs.
@@ -66,6 +69,10 @@ impl PairRow<'_> {
 /// Smallest scatter block, so that a short index span does not make blocks too small to be worth a task.
 const MIN_BLOCK: usize = 1024;
 
+/// Scatter blocks per pair span: a block's pairs reach at most this many blocks beyond it. With one
+/// block per span the paper's 81,000 particles made 5 blocks, too few to share among threads.
+const SPAN_BLOCKS: usize = 4;
+
 impl ReferencePairs {
     pub fn build(position: &[Vec3], neighbours: &NeighbourList, kernel: &Kernel) -> ReferencePairs {
         let support = kernel.support();
@@ -83,7 +90,8 @@ impl ReferencePairs {
             (0..position.len()).map(|i| neighbours.of(i).partition_point(|&j| (j as usize) < i) as u32).collect();
         let span =
             (0..position.len()).flat_map(|i| neighbours.of(i).last().map(|&j| (j as usize).saturating_sub(i))).max();
-        let block_size = span.unwrap_or(0).max(MIN_BLOCK);
+        let span = span.unwrap_or(0);
+        let block_size = span.div_ceil(SPAN_BLOCKS).max(MIN_BLOCK);
         ReferencePairs {
             offsets: neighbours.offsets.clone(),
             partner: neighbours.partners.clone(),
@@ -93,6 +101,7 @@ impl ReferencePairs {
             reference: position.to_vec(),
             upper,
             block_size,
+            span,
         }
     }
 
@@ -118,9 +127,14 @@ impl ReferencePairs {
         self.upper[i] as usize
     }
 
-    /// Particles per scatter block; no pair spans more than one block boundary.
+    /// Particles per scatter block.
     pub fn block_size(&self) -> usize {
         self.block_size
+    }
+
+    /// How many blocks beyond its own a block's pairs reach at most.
+    pub fn block_reach(&self) -> usize {
+        self.span.div_ceil(self.block_size)
     }
 }
 
