@@ -204,6 +204,8 @@ pub struct Simulation {
     weak_bonds: Vec<bool>,
     /// Scratch per particle: its damage or activity changed since the last bond update.
     changed: Vec<bool>,
+    /// Scratch per particle: it or one of its partners changed (its bond row needs a visit).
+    touched: Vec<bool>,
     /// Scratch per particle: its bond row changed (then: its rebuilt shape matrix is singular).
     row_changed: Vec<bool>,
     /// Particle-particle contact, if the scene has it, and its pair search.
@@ -330,6 +332,7 @@ impl Simulation {
             bonded_damage: vec![0.0; n],
             weak_bonds: vec![false; n],
             changed: vec![false; n],
+            touched: vec![false; n],
             row_changed: vec![false; n],
             collision,
             collisions: Collisions::default(),
@@ -655,14 +658,22 @@ impl Simulation {
         if !self.changed.iter().any(|&c| c) && !self.weak_bonds.iter().any(|&w| w) {
             return;
         }
-        let (pairs, x, changed) = (&self.pairs, &self.position, &self.changed);
+        // The rows to visit: a changed particle's own and its partners' (the pair lists are
+        // symmetric), marked from the few changed particles instead of scanning every row's partners.
+        self.touched.clone_from(&self.changed);
+        for (c, _) in self.changed.iter().enumerate().filter(|(_, c)| **c) {
+            for &j in self.pairs.of(c).partner {
+                self.touched[j as usize] = true;
+            }
+        }
+        let (pairs, x, touched) = (&self.pairs, &self.position, &self.touched);
         (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed, &mut self.loose)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (row, weak, row_changed, loose))| {
                 let row_pairs = pairs.of(i);
                 *row_changed = false;
-                if !(changed[i] || *weak || row_pairs.partner.iter().any(|&j| changed[j as usize])) {
+                if !(touched[i] || *weak) {
                     return;
                 }
                 *weak = false;
