@@ -155,7 +155,8 @@ pub struct RunSummary {
 /// (docs/PERFORMANCE.md). Timing only; nothing in the results depends on it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct PhaseTimes {
-    /// Bond updates, and the shape matrices rebuilt where bonds changed.
+    /// Bond updates (and the bonds of particles deleted in pass 1), with the shape matrices rebuilt
+    /// where bonds changed.
     pub bonds_s: f64,
     /// Pass 1: F and its rate, the polar decomposition and the stress update.
     pub stress_s: f64,
@@ -489,7 +490,14 @@ impl Simulation {
 
     /// One velocity-Verlet step (PHYSICS.md §1.8). Returns the divergence if the new state is unphysical.
     pub fn step(&mut self) -> Result<(), String> {
-        let step_started = Instant::now();
+        let started = Instant::now();
+        let result = self.advance();
+        self.phase_times.step_s += started.elapsed().as_secs_f64();
+        result
+    }
+
+    /// The step itself, untimed as a whole.
+    fn advance(&mut self) -> Result<(), String> {
         let dt = self.stable_time_step();
         if !(dt.is_finite() && dt > 0.0) {
             return Err(format!("time step {dt:e} s is not positive and finite"));
@@ -562,7 +570,9 @@ impl Simulation {
         // otherwise still see its out-of-bounds F in the hourglass and viscous terms. Only its bonds:
         // re-weighting the others by this step's damage would bring back the lag mended above.
         if self.delete_unphysical_particles() {
+            let detaching = Instant::now();
             self.detach_deleted();
+            self.phase_times.bonds_s += detaching.elapsed().as_secs_f64();
         }
         self.compute_forces(dt);
         if let Some(p) = &mut self.projectile {
@@ -597,7 +607,6 @@ impl Simulation {
         self.boundary_force_buffer = old_boundary_forces;
         self.time += dt;
         self.steps += 1;
-        self.phase_times.step_s += step_started.elapsed().as_secs_f64();
         Ok(())
     }
 

@@ -60,6 +60,41 @@ fn one_and_two_threads_give_identical_states() {
     assert_eq!(small_run(1), small_run(2));
 }
 
+/// A block of several pair-force scatter blocks (5,400 particles, a span of two 900-particle layers
+/// against blocks of 1,024: each block's pairs reach two blocks on), so that the phases and their
+/// windows are what runs, on 1, 2 and 3 threads.
+#[test]
+fn a_body_of_several_scatter_blocks_is_identical_on_one_two_and_three_threads() {
+    let run = |threads: usize| {
+        let scene = scene(&format!(
+            "{PAPER_CONCRETE}
+            [block]
+            size_m = [0.03, 0.03, 0.006]
+            spacing_m = 0.001
+            [initial]
+            velocity_m_s = [0.0, 0.0, -5.0]
+            [[boundary]]
+            faces = [\"x_min\", \"x_max\"]
+            [numerics]
+            end_time_s = 1e-5
+            "
+        ));
+        let mut setup = scene.setup();
+        randomise_weights(&mut setup, 0.3, 11);
+        with_threads(Some(threads), || {
+            let mut sim = Simulation::new(setup).unwrap();
+            for _ in 0..20 {
+                sim.step().unwrap();
+            }
+            state_hash(&sim)
+        })
+        .unwrap()
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}
+
 #[test]
 fn golden_hash_of_a_small_run() {
     assert_eq!(small_run(2), 10625443085356535565, "re-mint only on purpose");
