@@ -33,6 +33,9 @@ pub fn add_assign(a: &mut Vec3, b: Vec3) {
     a[2] += b[2];
 }
 
+/// The last Newton step of a converged polar decomposition is at most this large (entries of order 1).
+const POLAR_CHANGE: f64 = 3e-8;
+
 /// A 3x3 matrix, row-major: `m.0[row][col]`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Mat3(pub [[f64; 3]; 3]);
@@ -147,7 +150,7 @@ impl Mat3 {
     }
 
     /// The polar decomposition and the inverse of the matrix itself, which Newton's first iteration
-    /// computes anyway: (R, U, F^-1).
+    /// computes anyway: (R, U, F^-1). R is a Newton iterate at round-off from the limit.
     pub fn polar_decomposition_and_inverse(&self) -> Option<(Mat3, Mat3, Mat3)> {
         if self.determinant() <= 0.0 || !self.is_finite() {
             return None;
@@ -159,9 +162,10 @@ impl Mat3 {
             let next = (r + inv_t) * 0.5;
             let change = (next - r).norm();
             r = next;
-            // 1e-15 relative to |R| = sqrt(3): round-off level, reached in 3-6 iterations for
-            // stretches within the det F bounds of the solver.
-            if change <= 1e-15 {
+            // Quadratic convergence: the new iterate's error is of the order of change^2 / 2, so a
+            // change of 3e-8 leaves it at round-off (5e-16 on entries of order 1). Waiting for the
+            // change itself to reach round-off cost one more inverse a particle (7 % of pass 1).
+            if change <= POLAR_CHANGE {
                 let u = r.transpose().matmul(self);
                 return Some((r, u.symmetric_part(), inverse));
             }
@@ -315,5 +319,39 @@ mod tests {
         assert!((u - stretch).norm() < 1e-12);
         assert!((r.determinant() - 1.0).abs() < 1e-12);
         assert!(Mat3::diagonal(-1.0).polar_decomposition().is_none());
+    }
+
+    /// The early stop returns a fixed point of Newton's iteration to round-off: another step moves R
+    /// by no more than a few units in the last place of its entries (4e-15), and R stays orthogonal,
+    /// for principal stretches from 0.59 to 1.68 about varied axes and for the small strains of an
+    /// elastic step.
+    #[test]
+    fn the_polar_rotation_is_a_newton_fixed_point_to_round_off() {
+        let mut worst: f64 = 0.0;
+        for k in 0..200 {
+            let t = k as f64;
+            let rotation = |a: f64, b: f64| {
+                let (sa, ca) = a.sin_cos();
+                let (sb, cb) = b.sin_cos();
+                Mat3([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]]).matmul(&Mat3([
+                    [1.0, 0.0, 0.0],
+                    [0.0, cb, -sb],
+                    [0.0, sb, cb],
+                ]))
+            };
+            let (q, r0) = (rotation(0.37 * t, 1.1 * t), rotation(2.3 * t, 0.61 * t));
+            // Principal stretches 2^(+-0.75) = 0.59-1.68 for the first half, within 1e-4 of 1 for the second.
+            let range = if k < 100 { 0.75 } else { 1e-4 };
+            let s = [0, 1, 2].map(|a| (range * (1.7 * t + 2.1 * a as f64).sin()).exp2());
+            let principal = Mat3([[s[0], 0.0, 0.0], [0.0, s[1], 0.0], [0.0, 0.0, s[2]]]);
+            let stretch = q.matmul(&principal).matmul(&q.transpose());
+            let f = r0.matmul(&stretch);
+            let (r, u) = f.polar_decomposition().unwrap();
+            let next = (r + r.inverse().unwrap().transpose()) * 0.5;
+            worst = worst.max((next - r).norm());
+            assert!((r.transpose().matmul(&r) - Mat3::IDENTITY).norm() < 1e-14, "case {k}");
+            assert!((r.matmul(&u) - f).norm() < 1e-13, "case {k}");
+        }
+        assert!(worst < 4e-15, "another Newton step moves R by {worst:e}");
     }
 }

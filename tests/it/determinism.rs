@@ -97,7 +97,7 @@ fn a_body_of_several_scatter_blocks_is_identical_on_one_two_and_three_threads() 
 
 #[test]
 fn golden_hash_of_a_small_run() {
-    assert_eq!(small_run(2), 10625443085356535565, "re-mint only on purpose");
+    assert_eq!(small_run(2), 13729067487272727093, "re-mint only on purpose");
 }
 
 /// The paper target at 10 mm for 100 us: concrete, damage, bond breaking, particle deletion and the
