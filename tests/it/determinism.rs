@@ -30,10 +30,17 @@ fn state_hash(sim: &Simulation) -> u64 {
 }
 
 fn small_run(threads: usize) -> u64 {
+    block_run([0.012, 0.01], 150, threads)
+}
+
+/// The elastic test block, `lateral` (m) across and 6 mm deep at 1 mm, with randomised weights and its
+/// x faces fixed, falling at 5 m/s: the hash of its state after `steps` steps on `threads` threads.
+fn block_run(lateral: [f64; 2], steps: usize, threads: usize) -> u64 {
+    let [x, y] = lateral;
     let scene = scene(&format!(
         "{PAPER_CONCRETE}
         [block]
-        size_m = [0.012, 0.01, 0.006]
+        size_m = [{x}, {y}, 0.006]
         spacing_m = 0.001
         [initial]
         velocity_m_s = [0.0, 0.0, -5.0]
@@ -47,7 +54,7 @@ fn small_run(threads: usize) -> u64 {
     randomise_weights(&mut setup, 0.3, 11);
     with_threads(Some(threads), || {
         let mut sim = Simulation::new(setup).unwrap();
-        for _ in 0..150 {
+        for _ in 0..steps {
             sim.step().unwrap();
         }
         state_hash(&sim)
@@ -65,31 +72,7 @@ fn one_and_two_threads_give_identical_states() {
 /// windows are what runs, on 1, 2 and 3 threads.
 #[test]
 fn a_body_of_several_scatter_blocks_is_identical_on_one_two_and_three_threads() {
-    let run = |threads: usize| {
-        let scene = scene(&format!(
-            "{PAPER_CONCRETE}
-            [block]
-            size_m = [0.03, 0.03, 0.006]
-            spacing_m = 0.001
-            [initial]
-            velocity_m_s = [0.0, 0.0, -5.0]
-            [[boundary]]
-            faces = [\"x_min\", \"x_max\"]
-            [numerics]
-            end_time_s = 1e-5
-            "
-        ));
-        let mut setup = scene.setup();
-        randomise_weights(&mut setup, 0.3, 11);
-        with_threads(Some(threads), || {
-            let mut sim = Simulation::new(setup).unwrap();
-            for _ in 0..20 {
-                sim.step().unwrap();
-            }
-            state_hash(&sim)
-        })
-        .unwrap()
-    };
+    let run = |threads| block_run([0.03, 0.03], 20, threads);
     let one = run(1);
     assert_eq!(one, run(2));
     assert_eq!(one, run(3));
