@@ -7,6 +7,7 @@
 //! the wave speeds, so the paper's concrete here has nu = 0.15 and E = 29.72 GPa.
 
 use super::{Invalid, invalid};
+use crate::solver::concrete::Derived;
 use crate::solver::{Concrete, LinearElastic};
 use serde::{Deserialize, Serialize};
 
@@ -205,5 +206,7 @@ pub fn validate(c: &ConcreteFile, elastic: &LinearElastic) -> Result<Concrete, I
         reference_strain_rate: c.reference_strain_rate_1_s,
         compressive_dif_max: c.compressive_dif_max,
         tensile_dif_max: c.tensile_dif_max,
-    })
+        derived: Derived::UNSET,
+    }
+    .with_derived())
 }

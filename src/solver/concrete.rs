@@ -47,6 +47,30 @@ pub struct Concrete {
     pub reference_strain_rate: f64,
     pub compressive_dif_max: f64,
     pub tensile_dif_max: f64,
+    /// What follows from the constants above, set by `with_derived`.
+    pub derived: Derived,
+}
+
+/// Constants that follow from the validated ones, computed once instead of per particle and step
+/// (they were a fifth of the concrete update): the EOS's crush and dense-branch compressions (the
+/// latter a Newton solve) and the Malvar-Ross exponents of the tensile rate factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Derived {
+    crush_compression: f64,
+    dense_compression: f64,
+    tensile_delta: f64,
+    tensile_beta: f64,
+}
+
+impl Derived {
+    /// Before `Concrete::with_derived`: NaN, so that a concrete used without them fails loudly (a
+    /// non-finite stress stops the run) instead of running on wrong ones.
+    pub const UNSET: Derived = Derived {
+        crush_compression: f64::NAN,
+        dense_compression: f64::NAN,
+        tensile_delta: f64::NAN,
+        tensile_beta: f64::NAN,
+    };
 }
 
 impl Concrete {
@@ -55,13 +79,34 @@ impl Concrete {
         9.0 * self.bulk_modulus * self.shear_modulus / (3.0 * self.bulk_modulus + self.shear_modulus)
     }
 
+    /// The same constants with their derived ones set.
+    pub fn with_derived(self) -> Concrete {
+        let dense_compression = self.solve_dense_compression();
+        Concrete { derived: self.derive(dense_compression), ..self }
+    }
+
+    /// The derived constants, given the dense-branch compression (which `scaled` does not change).
+    fn derive(&self, dense_compression: f64) -> Derived {
+        let tensile_delta = 1.0 / (1.0 + 8.0 * self.compressive_strength / 10e6);
+        Derived {
+            crush_compression: self.crush_pressure / self.bulk_modulus,
+            dense_compression,
+            tensile_delta,
+            tensile_beta: 10f64.powf(6.0 * tensile_delta - 2.0),
+        }
+    }
+
     /// Volumetric strain at the crush point, P_crush / K_e.
     pub fn crush_compression(&self) -> f64 {
-        self.crush_pressure / self.bulk_modulus
+        self.derived.crush_compression
     }
 
     /// Volumetric strain where the dense branch reaches P_lock (its start).
     pub fn dense_compression(&self) -> f64 {
+        self.derived.dense_compression
+    }
+
+    fn solve_dense_compression(&self) -> f64 {
         // Newton on K1 x + K2 x^2 + K3 x^3 = P_lock from x = P_lock / K1; the polynomial is monotone
         // there for the validated constants, and 50 iterations are far more than it needs.
         let mut x = self.lock_pressure / self.k1;
@@ -109,7 +154,7 @@ impl Concrete {
     }
 
     /// HJC's rate factor on the strength, 1 + C ln(rate / rate0), capped.
-    fn compressive_rate_factor(&self, strain_rate: f64) -> f64 {
+    pub fn compressive_rate_factor(&self, strain_rate: f64) -> f64 {
         if !self.rate_effects {
             return 1.0;
         }
@@ -121,8 +166,7 @@ impl Concrete {
         if !self.rate_effects {
             return 1.0;
         }
-        let delta = 1.0 / (1.0 + 8.0 * self.compressive_strength / 10e6);
-        let beta = 10f64.powf(6.0 * delta - 2.0);
+        let (delta, beta) = (self.derived.tensile_delta, self.derived.tensile_beta);
         let ratio = (strain_rate / 1e-6).max(1.0);
         let dif = if strain_rate <= 1.0 { ratio.powf(delta) } else { beta * ratio.cbrt() };
         dif.min(self.tensile_dif_max)
@@ -152,13 +196,14 @@ impl Concrete {
     /// The same concrete with f_t, f_c and G_F scaled by `factor` (the strength channel of the
     /// heterogeneity); the crush pressure follows f_c.
     pub fn scaled(&self, factor: f64) -> Concrete {
-        Concrete {
+        let scaled = Concrete {
             compressive_strength: self.compressive_strength * factor,
             tensile_strength: self.tensile_strength * factor,
             fracture_energy: self.fracture_energy * factor,
             crush_pressure: self.crush_pressure * factor,
             ..*self
-        }
+        };
+        Concrete { derived: scaled.derive(self.derived.dense_compression), ..scaled }
     }
 
     /// Advances one particle: `strain` is the unrotated Biot strain U - I, `rate` the unrotated rate of
@@ -182,14 +227,19 @@ impl Concrete {
         let mut deviator = old_deviator + rate.deviator() * (2.0 * self.shear_modulus * dt);
         let mut plastic_shear = 0.0;
         if pressure >= 0.0 {
-            let p_star = pressure / fc;
-            let yield_stress =
-                fc * self.normalised_strength(p_star, point.shear_damage, self.compressive_rate_factor(strain_rate));
             let q = (1.5 * deviator.contract(&deviator)).sqrt();
-            if q > yield_stress {
-                deviator = deviator * (yield_stress / q);
-                plastic_shear = (q - yield_stress) / (3.0 * self.shear_modulus);
-                point.plastic_strain += plastic_shear;
+            // The strength is at least f_c min(A (1 - D_c), S_max), as the pressure term and the rate
+            // factor only raise it: below that nothing yields, and the rate factor's logarithm and
+            // the pressure's power are not taken (most particles, most steps).
+            if q > fc * (self.a * (1.0 - point.shear_damage)).min(self.s_max) {
+                let p_star = pressure / fc;
+                let rate_factor = self.compressive_rate_factor(strain_rate);
+                let yield_stress = fc * self.normalised_strength(p_star, point.shear_damage, rate_factor);
+                if q > yield_stress {
+                    deviator = deviator * (yield_stress / q);
+                    plastic_shear = (q - yield_stress) / (3.0 * self.shear_modulus);
+                    point.plastic_strain += plastic_shear;
+                }
             }
         }
         // (c) HJC damage from plastic shear and compaction.
@@ -203,11 +253,17 @@ impl Concrete {
 
         // (d) Crack band: exponential softening in the largest principal strain, acting on the
         // tensile part of the effective stress. Skipped where no principal strain can exceed the
-        // history and nothing is cracked yet.
+        // history and the onset and nothing is cracked yet; the onset is at least the quasi-static
+        // f_t / E (the rate factor is at least 1), so the rate factor's power waits for that test.
+        let bound = max_eigenvalue_bound(strain);
+        let below = |onset: f64| !(bound > point.tensile_history.max(onset) || point.tensile_damage > 0.0);
+        if below(self.tensile_strength / self.youngs_modulus()) {
+            point.stress = point.effective_stress;
+            return;
+        }
         let strength = self.tensile_strength * self.tensile_rate_factor(strain_rate);
         let onset = strength / self.youngs_modulus();
-        let bound = max_eigenvalue_bound(strain);
-        if bound > point.tensile_history.max(onset) || point.tensile_damage > 0.0 {
+        if !below(onset) {
             let (principal, _) = symmetric_eigen(strain);
             let equivalent = principal.iter().copied().fold(0.0, f64::max);
             point.tensile_history = point.tensile_history.max(equivalent);

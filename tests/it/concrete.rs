@@ -218,3 +218,30 @@ fn strength_channel_scales_strength_and_fracture_energy_together() {
     let peak_c = compression.iter().map(|p| -p.1).fold(0.0, f64::max);
     assert!((peak_c - s * c.compressive_strength).abs() < 0.01 * s * c.compressive_strength, "f_c {peak_c}");
 }
+
+/// `scaled` keeps the dense branch's start (no scaled constant enters it) and derives the rest
+/// again: the same constants as deriving the scaled concrete from scratch.
+#[test]
+fn scaled_concrete_has_the_derived_constants_of_a_fresh_one() {
+    let c = Concrete { rate_effects: true, ..paper_concrete() };
+    for s in [0.3, 0.6, 1.0, 1.7] {
+        let scaled = c.scaled(s);
+        assert_eq!(scaled, scaled.with_derived(), "strength factor {s}");
+    }
+}
+
+/// The update takes the rate factors only where the quasi-static strength does not already rule
+/// out yield and cracking. That skips nothing the full update would do only because both factors
+/// are at least 1 at every strain rate, which this checks from rest to beyond the caps.
+#[test]
+fn the_rate_factors_never_weaken_the_concrete() {
+    let c = Concrete { rate_effects: true, ..paper_concrete() };
+    let rates = (-9..=9).flat_map(|e| [1.0, 3.0].map(|m| m * 10f64.powi(e))).chain([0.0, f64::INFINITY]);
+    for rate in rates {
+        for (name, factor) in
+            [("compressive", c.compressive_rate_factor(rate)), ("tensile", c.tensile_rate_factor(rate))]
+        {
+            assert!(factor >= 1.0, "{name} rate factor {factor} at {rate:e} 1/s");
+        }
+    }
+}
