@@ -95,10 +95,9 @@ pub fn update_material_point(
 ) -> StressState {
     // A non-finite F means the state itself diverged (NaN); a finite F without a polar decomposition
     // is an inverted particle, reported through its det F (<= 0) so that it is deleted.
-    let det_f = if f.is_finite() { f.determinant().min(0.0) } else { f64::NAN };
-    let failed = StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
     let Some((rotation, stretch, f_inv)) = f.polar_decomposition_and_inverse() else {
-        return failed;
+        let det_f = if f.is_finite() { f.determinant().min(0.0) } else { f64::NAN };
+        return StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
     };
     let det_f = f.determinant();
     let velocity_gradient = f_rate.matmul(&f_inv);

@@ -79,7 +79,9 @@ impl Mat3 {
     pub fn inverse(&self) -> Option<Mat3> {
         let a = &self.0;
         let det = self.determinant();
-        let row_scale: f64 = a.iter().map(|r| norm(*r)).product();
+        // The product of the row norms as the root of the product of their squares: one square root
+        // instead of three (an inverse is taken in every polar iteration of every particle).
+        let row_scale = a.iter().map(|r| dot(*r, *r)).product::<f64>().sqrt();
         if !det.is_finite() || det.abs() <= 1e-14 * row_scale {
             return None;
         }
@@ -160,12 +162,13 @@ impl Mat3 {
         for iteration in 0..30 {
             let inv_t = if iteration == 0 { inverse } else { r.inverse()? }.transpose();
             let next = (r + inv_t) * 0.5;
-            let change = (next - r).norm();
+            let step = next - r;
+            let change_squared = step.contract(&step);
             r = next;
             // Quadratic convergence: the new iterate's error is of the order of change^2 / 2, so a
             // change of 3e-8 leaves it at round-off (5e-16 on entries of order 1). Waiting for the
             // change itself to reach round-off cost one more inverse a particle (7 % of pass 1).
-            if change <= POLAR_CHANGE {
+            if change_squared <= POLAR_CHANGE * POLAR_CHANGE {
                 let u = r.transpose().matmul(self);
                 return Some((r, u.symmetric_part(), inverse));
             }
@@ -289,6 +292,21 @@ mod tests {
         // 1e-14: a handful of round-offs on entries of order 1.
         assert!((i - Mat3::IDENTITY).norm() < 1e-14);
         assert!(Mat3::ZERO.inverse().is_none());
+    }
+
+    /// The singular test is relative to the rows' size: a well-conditioned matrix inverts and one
+    /// singular to round-off is refused at any scale the solver's matrices (F, the shape matrices,
+    /// the polar iterates: entries of order 1) could reach, and far beyond.
+    #[test]
+    fn the_singular_test_does_not_depend_on_the_scale() {
+        let good = Mat3([[2.0, 0.3, -0.1], [0.2, 1.5, 0.4], [-0.3, 0.1, 1.1]]);
+        // Rows in arithmetic progression: determinant zero, up to the rounding of the scaled entries.
+        let flat = Mat3([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]]);
+        for e in [-40, -20, -3, 0, 3, 20, 40] {
+            let s = 10f64.powi(e);
+            assert!((good * s).inverse().is_some(), "scale {s:e}");
+            assert!((flat * s).inverse().is_none(), "scale {s:e}");
+        }
     }
 
     #[test]
