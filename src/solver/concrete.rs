@@ -63,8 +63,8 @@ pub struct Derived {
 }
 
 impl Derived {
-    /// Before `Concrete::with_derived`: NaN, so that a concrete used without them fails loudly (a
-    /// non-finite stress stops the run) instead of running on wrong ones.
+    /// Before `Concrete::with_derived`: NaN, never used by a run, since `Simulation::new` derives
+    /// them again from the constants it is given (a concrete changed after deriving cannot go stale).
     pub const UNSET: Derived = Derived {
         crush_compression: f64::NAN,
         dense_compression: f64::NAN,
@@ -168,7 +168,9 @@ impl Concrete {
         }
         let (delta, beta) = (self.derived.tensile_delta, self.derived.tensile_beta);
         let ratio = (strain_rate / 1e-6).max(1.0);
-        let dif = if strain_rate <= 1.0 { ratio.powf(delta) } else { beta * ratio.cbrt() };
+        // A NaN rate counts as quasi-static, so that the factor is at least 1 at every rate (the
+        // update's shortcut in the crack band relies on it).
+        let dif = if strain_rate > 1.0 { beta * ratio.cbrt() } else { ratio.powf(delta) };
         dif.min(self.tensile_dif_max)
     }
 

@@ -254,6 +254,11 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(setup: Setup) -> Result<Simulation, SetupError> {
         let Setup { body, material, numerics, projectile, collision } = setup;
+        // The concrete's derived constants from the constants as they are now, whoever built it.
+        let material = match material {
+            Material::Concrete(c) => Material::Concrete(c.with_derived()),
+            elastic => elastic,
+        };
         let n = body.position.len();
         if n == 0 {
             return Err(SetupError::Empty);

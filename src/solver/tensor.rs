@@ -296,7 +296,8 @@ mod tests {
 
     /// The singular test is relative to the rows' size: a well-conditioned matrix inverts and one
     /// singular to round-off is refused at any scale the solver's matrices (F, the shape matrices,
-    /// the polar iterates: entries of order 1) could reach, and far beyond.
+    /// the polar iterates: entries of order 1) could reach, and far beyond. (The product of the
+    /// squared row norms leaves the f64 range for row norms beyond about 1e51 or below 1e-51.)
     #[test]
     fn the_singular_test_does_not_depend_on_the_scale() {
         let good = Mat3([[2.0, 0.3, -0.1], [0.2, 1.5, 0.4], [-0.3, 0.1, 1.1]]);

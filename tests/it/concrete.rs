@@ -232,11 +232,12 @@ fn scaled_concrete_has_the_derived_constants_of_a_fresh_one() {
 
 /// The update takes the rate factors only where the quasi-static strength does not already rule
 /// out yield and cracking. That skips nothing the full update would do only because both factors
-/// are at least 1 at every strain rate, which this checks from rest to beyond the caps.
+/// are at least 1 at every strain rate, which this checks from rest to beyond the caps (and for a
+/// NaN rate, which must not weaken the concrete either).
 #[test]
 fn the_rate_factors_never_weaken_the_concrete() {
     let c = Concrete { rate_effects: true, ..paper_concrete() };
-    let rates = (-9..=9).flat_map(|e| [1.0, 3.0].map(|m| m * 10f64.powi(e))).chain([0.0, f64::INFINITY]);
+    let rates = (-9..=9).flat_map(|e| [1.0, 3.0].map(|m| m * 10f64.powi(e))).chain([0.0, f64::INFINITY, f64::NAN]);
     for rate in rates {
         for (name, factor) in
             [("compressive", c.compressive_rate_factor(rate)), ("tensile", c.tensile_rate_factor(rate))]
