@@ -51,9 +51,9 @@ pub struct Concrete {
     pub derived: Derived,
 }
 
-/// Constants that follow from the validated ones, computed once instead of per particle and step
-/// (they were a fifth of the concrete update): the EOS's crush and dense-branch compressions (the
-/// latter a Newton solve) and the Malvar-Ross exponents of the tensile rate factor.
+/// Constants that follow from the validated ones, computed once instead of per particle and step:
+/// the EOS's crush and dense-branch compressions (the latter a Newton solve, which ran 3 to 5 times
+/// a particle a step) and the Malvar-Ross exponents of the tensile rate factor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Derived {
     crush_compression: f64,
