@@ -259,12 +259,13 @@ impl Concrete {
         // f_t / E (the rate factor is at least 1), so the rate factor's power waits for that test.
         let bound = max_eigenvalue_bound(strain);
         let below = |onset: f64| !(bound > point.tensile_history.max(onset) || point.tensile_damage > 0.0);
-        if below(self.tensile_strength / self.youngs_modulus()) {
+        let youngs_modulus = self.youngs_modulus();
+        if below(self.tensile_strength / youngs_modulus) {
             point.stress = point.effective_stress;
             return;
         }
         let strength = self.tensile_strength * self.tensile_rate_factor(strain_rate);
-        let onset = strength / self.youngs_modulus();
+        let onset = strength / youngs_modulus;
         if !below(onset) {
             let (principal, _) = symmetric_eigen(strain);
             let equivalent = principal.iter().copied().fold(0.0, f64::max);
