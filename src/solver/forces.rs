@@ -57,7 +57,7 @@ pub struct ParticleForce {
 
 impl ParticleForce {
     #[inline(always)]
-    fn add(&mut self, sign: f64, f: &PairForce) {
+    pub(super) fn add(&mut self, sign: f64, f: &PairForce) {
         for a in 0..3 {
             self.total[a] += sign * f.total[a];
             self.viscous[a] += sign * f.viscous[a];
@@ -67,7 +67,7 @@ impl ParticleForce {
 }
 
 /// The force of one pair on its first particle i; j feels the opposite.
-struct PairForce {
+pub(super) struct PairForce {
     total: Vec3,
     viscous: Vec3,
     hourglass: Vec3,
@@ -93,8 +93,46 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
 ) {
     out.fill(ParticleForce::default());
     let (block, n) = (pairs.block_size(), out.len());
-    // Block b writes into blocks b..=b + reach: blocks `stride` apart write disjoint windows.
-    let stride = pairs.block_reach() + 1;
+    for_each_window(out, block, pairs.block_reach(), |start, window| {
+        for i in start..(start + block).min(n) {
+            let row = pairs.of(i);
+            let upper = pairs.upper_start(i);
+            // Row i's own pairs add to a local copy: nothing else writes to i meanwhile (its partners
+            // here are all j > i), so the sum and its order are those of adding in place.
+            let mut own_i = window[i - start];
+            let mut separations = [Separation::default(); BATCH];
+            for first in (upper..row.len()).step_by(BATCH) {
+                let batch = first..row.len().min(first + BATCH);
+                for (s, &j) in separations.iter_mut().zip(&row.partner[batch.clone()]) {
+                    *s = Separation::of(input.position[i], input.position[j as usize], input.constants.support);
+                }
+                for ((k, &bond), s) in batch.clone().zip(&bonds[i][batch]).zip(&separations) {
+                    if bond == 0.0 {
+                        continue;
+                    }
+                    let j = row.partner[k] as usize;
+                    let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, s, input);
+                    own_i.add(1.0, &f);
+                    window[j - start].add(-1.0, &f);
+                }
+            }
+            window[i - start] = own_i;
+        }
+    });
+}
+
+/// Runs `block_task(start, window)` for every block of `block` items of `out`, where a block's task
+/// writes only into its window: its own block and the next `reach`. Blocks `reach + 1` apart write
+/// disjoint windows and run in parallel, phase by phase, so every item's sum has one fixed order
+/// whatever the thread count.
+pub(super) fn for_each_window<T: Send>(
+    out: &mut [T],
+    block: usize,
+    reach: usize,
+    block_task: impl Fn(usize, &mut [T]) + Sync,
+) {
+    let n = out.len();
+    let stride = reach + 1;
     for phase in 0..stride {
         let mut tasks = Vec::new();
         let (mut rest, mut rest_start) = (&mut out[..], 0);
@@ -105,32 +143,7 @@ fn scatter<const VISCOSITY: bool, const HOURGLASS: bool>(
             tasks.push((start, window));
             (rest, rest_start) = (tail, window_end);
         }
-        tasks.into_par_iter().for_each(|(start, window)| {
-            for i in start..(start + block).min(n) {
-                let row = pairs.of(i);
-                let upper = pairs.upper_start(i);
-                // Row i's own pairs add to a local copy: nothing else writes to i meanwhile (its partners
-                // here are all j > i), so the sum and its order are those of adding in place.
-                let mut own_i = window[i - start];
-                let mut separations = [Separation::default(); BATCH];
-                for first in (upper..row.len()).step_by(BATCH) {
-                    let batch = first..row.len().min(first + BATCH);
-                    for (s, &j) in separations.iter_mut().zip(&row.partner[batch.clone()]) {
-                        *s = Separation::of(input.position[i], input.position[j as usize], input.constants.support);
-                    }
-                    for ((k, &bond), s) in batch.clone().zip(&bonds[i][batch]).zip(&separations) {
-                        if bond == 0.0 {
-                            continue;
-                        }
-                        let j = row.partner[k] as usize;
-                        let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, s, input);
-                        own_i.add(1.0, &f);
-                        window[j - start].add(-1.0, &f);
-                    }
-                }
-                window[i - start] = own_i;
-            }
-        });
+        tasks.into_par_iter().for_each(|(start, window)| block_task(start, window));
     }
 }
 
@@ -143,7 +156,7 @@ const BATCH: usize = 16;
 /// A pair's current separation x_j - x_i, its length, and the regularised inverse distances of the
 /// LAMMPS SMD pair forms.
 #[derive(Clone, Copy, Debug, Default)]
-struct Separation {
+pub(super) struct Separation {
     dx: Vec3,
     r: f64,
     inv_soft: f64,
@@ -152,7 +165,7 @@ struct Separation {
 
 impl Separation {
     #[inline(always)]
-    fn of(xi: Vec3, xj: Vec3, h: f64) -> Separation {
+    pub(super) fn of(xi: Vec3, xj: Vec3, h: f64) -> Separation {
         let dx = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
         let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
         Separation { dx, r, inv_soft: 1.0 / (r + 0.1 * h), inv_direction: 1.0 / (r + 0.01 * h) }
@@ -161,7 +174,7 @@ impl Separation {
 
 /// The pair force on i from j, in the LAMMPS SMD pair forms.
 #[inline(always)]
-fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
+pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     row: &PairRow,
     k: usize,
     j: usize,

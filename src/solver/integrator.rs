@@ -14,6 +14,7 @@ use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
 use super::reference::{ReferencePairs, intact_bonds, shape_inverses, shape_matrix};
 use super::tensor::{Mat3, Vec3, dot, norm, scale, sub};
+use super::tiles::PairTiles;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -198,6 +199,8 @@ pub struct Simulation {
     // State.
     /// Bond weights s_ij = 1 - max(D_i, D_j) per directed pair, row by row; 0 once deleted.
     bonds: Vec<Vec<f64>>,
+    /// Pass 2's pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows' scatter.
+    tiles: Option<PairTiles>,
     /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
     active: Vec<bool>,
     /// The damage the bonds were last updated with, and whether a row holds bonds about to break.
@@ -267,6 +270,7 @@ impl Simulation {
         let neighbours = NeighbourList::build(&body.position, kernel.support());
         let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
         let bonds = intact_bonds(&pairs);
+        let tiles = PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume);
         let shape_inverse = shape_inverses(&pairs, &bonds, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
         let mut fastest = body
@@ -333,6 +337,7 @@ impl Simulation {
             volume: body.volume,
             pairs,
             shape_inverse,
+            tiles,
             bonds,
             active: vec![true; n],
             bonded_damage: vec![0.0; n],
@@ -856,7 +861,10 @@ impl Simulation {
             pk1_corrected: &self.pk1_corrected,
         };
         let started = Instant::now();
-        pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force);
+        match &mut self.tiles {
+            Some(tiles) => tiles.pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force),
+            None => pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force),
+        }
         let paired = Instant::now();
         self.phase_times.pair_forces_s += (paired - started).as_secs_f64();
         self.collide();

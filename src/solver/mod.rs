@@ -23,6 +23,7 @@ pub mod neighbours;
 pub mod projectile;
 pub mod reference;
 pub mod tensor;
+pub mod tiles;
 
 pub use body::{Body, Constraint, Numerics, Separation, Setup, StopRule};
 pub use collision::CollisionLaw;

@@ -1,0 +1,609 @@
+//! Pass 2's pairs in vector lanes. Each particle of a lattice body sits at a site; the lattice is
+//! cut into LANES slabs across its longest axis, and tile t holds the particles at the same place t
+//! of every slab, one lane each. Tiles number the slab's sites with the shortest axis fastest, so a
+//! geometric offset is one tile difference d everywhere: the pairs of a tile's lanes at one offset all
+//! lie between tile t and tile t + d, one slot. Each lane then reads its partner from one tile, as
+//! aligned vector loads, where pair by pair each partner was a scattered load (docs/PERFORMANCE.md).
+//! A pair that crosses from one slab into the next is a cross pair and is taken one by one.
+//!
+//! Each pair force is the one of `forces::pair_force`, operation for operation (both orders of a
+//! pair give the same force with the sign flipped, bit for bit); only the order in which a particle's
+//! pair forces are summed differs from the row-by-row scatter. That order is fixed by the body alone
+//! (tile blocks, then the cross pairs in row order), whatever the thread count or the vector width
+//! of the machine.
+
+use super::forces::{ForceInputs, ParticleForce, Separation, for_each_window, pair_force};
+use super::reference::ReferencePairs;
+use super::tensor::Vec3;
+use rayon::prelude::*;
+
+/// Lanes of a tile: four f64 fill an AVX2 register.
+pub const LANES: usize = 4;
+
+type Lane = [f64; LANES];
+
+/// Below this many tiles a run is too short for the lanes to pay (and the scatter's blocks serve).
+const MIN_RUN: usize = 1024;
+
+/// The slots must be filled at least this well, or the body is no lattice and the lanes would
+/// compute mostly empty pairs.
+const MIN_FILL: f64 = 0.5;
+
+/// No lane's pair in this slot.
+const NO_PAIR: u32 = u32::MAX;
+
+/// The state of a tile's particles that pass 2 reads, lane by lane.
+#[derive(Clone, Copy, Debug, Default)]
+struct TileState {
+    position: [Lane; 3],
+    velocity: [Lane; 3],
+    reference: [Lane; 3],
+    deformation_gradient: [Lane; 9],
+    pk1_corrected: [Lane; 9],
+    volume: Lane,
+    mass: Lane,
+}
+
+/// A tile's pairs in one slot: bond weight (0 where a lane has no pair) and reference data.
+#[derive(Clone, Copy, Debug, Default)]
+struct SlotPairs {
+    bond: Lane,
+    dw_over_r: Lane,
+    r0: Lane,
+    hourglass_weight: Lane,
+}
+
+/// The forces a tile's particles sum: total, viscous and hourglass parts, component by component.
+type TileSums = [Lane; 9];
+
+#[derive(Clone, Debug)]
+pub struct PairTiles {
+    /// Tiles (each LANES particles or empty sites).
+    run: usize,
+    /// The particle in each lane of each tile (NO_PAIR: an empty site), and each particle's (tile, lane).
+    particle_at: Vec<[u32; LANES]>,
+    tile_of: Vec<(u32, u8)>,
+    /// Slot s pairs tile t with tile t + offset[s]; ascending.
+    offset: Vec<usize>,
+    /// Tile t's slot s at t * slots + s.
+    slots: Vec<SlotPairs>,
+    /// Where each lane's bond weight sits: the upper row (the lower particle index) and the position
+    /// in it, as the scatter reads it; (NO_PAIR, _) where the lane has no pair. As `slots`.
+    bond_at: Vec<[(u32, u32); LANES]>,
+    /// Upper pairs (i, row position) from one slab into another, in row order.
+    cross: Vec<(u32, u32)>,
+    state: Vec<TileState>,
+    sums: Vec<TileSums>,
+    /// Tiles per block of the deterministic scatter, and how many blocks beyond its own a block's
+    /// pairs reach.
+    block: usize,
+    reach: usize,
+}
+
+impl PairTiles {
+    /// The tiles of a body whose particles round to distinct sites of the lattice of `spacing` and
+    /// whose pairs fill the slots well; None otherwise.
+    pub fn build(pairs: &ReferencePairs, spacing: f64, mass: &[f64], volume: &[f64]) -> Option<PairTiles> {
+        let n = mass.len();
+        let x = pairs.reference();
+        let lowest = [0, 1, 2].map(|a| x.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min));
+        let mut sites = Vec::with_capacity(n);
+        for p in x {
+            let c = [0, 1, 2].map(|a| (p[a] - lowest[a]) / spacing);
+            if c.iter().any(|c| !c.is_finite() || *c > 1e7) {
+                return None;
+            }
+            sites.push(c.map(|c| c.round() as usize));
+        }
+        let dims = [0, 1, 2].map(|a| sites.iter().map(|c| c[a]).max().unwrap_or(0) + 1);
+        // Slabs across the longest axis; within a slab the shortest axis fastest, the slab's own
+        // width next: the largest tile offset of a pair is then about two planes of the two shorter extents.
+        let split = (0..3).max_by_key(|&a| dims[a]).unwrap_or(0);
+        let (fast, slow) = {
+            let others: Vec<usize> = (0..3).filter(|&a| a != split).collect();
+            if dims[others[0]] <= dims[others[1]] { (others[0], others[1]) } else { (others[1], others[0]) }
+        };
+        let width = dims[split].div_ceil(LANES);
+        let run = dims[fast] * width * dims[slow];
+        if run < MIN_RUN || run > 4 * n {
+            return None;
+        }
+        let place = |c: [usize; 3]| (c[fast] + dims[fast] * (c[split] % width + width * c[slow]), c[split] / width);
+        let mut particle_at = vec![[NO_PAIR; LANES]; run];
+        let mut tile_of = Vec::with_capacity(n);
+        for (i, &c) in sites.iter().enumerate() {
+            let (t, l) = place(c);
+            if particle_at[t][l] != NO_PAIR {
+                return None; // two particles at one site
+            }
+            particle_at[t][l] = i as u32;
+            tile_of.push((t as u32, l as u8));
+        }
+        // The slots: the tile offsets of the pairs within a slab.
+        let lane_pair = |i: usize, j: usize| {
+            let ((ti, li), (tj, lj)) = (tile_of[i], tile_of[j]);
+            (li == lj).then_some((ti.min(tj) as usize, li as usize, ti.abs_diff(tj) as usize))
+        };
+        let mut offset = Vec::new();
+        let mut in_lane = 0usize;
+        for i in 0..n {
+            let row = pairs.of(i);
+            for &j in &row.partner[pairs.upper_start(i)..] {
+                if let Some((_, _, d)) = lane_pair(i, j as usize) {
+                    offset.push(d);
+                    in_lane += 1;
+                }
+            }
+            offset.sort_unstable();
+            offset.dedup();
+        }
+        let slot_count = offset.len();
+        if slot_count == 0 || (in_lane as f64) < MIN_FILL * (slot_count * run * LANES) as f64 {
+            return None;
+        }
+        let mut slots = vec![SlotPairs::default(); run * slot_count];
+        let mut bond_at = vec![[(NO_PAIR, 0); LANES]; run * slot_count];
+        let mut cross = Vec::new();
+        for i in 0..n {
+            let row = pairs.of(i);
+            for k in pairs.upper_start(i)..row.len() {
+                let Some((t, l, d)) = lane_pair(i, row.partner[k] as usize) else {
+                    cross.push((i as u32, k as u32));
+                    continue;
+                };
+                let s = offset.binary_search(&d).expect("every in-slab offset is a slot");
+                let at = t * slot_count + s;
+                bond_at[at][l] = (i as u32, k as u32);
+                slots[at].dw_over_r[l] = row.dw_over_r[k];
+                slots[at].r0[l] = row.r0[k];
+                slots[at].hourglass_weight[l] = row.hourglass_weight[k];
+            }
+        }
+        let mut state = vec![TileState::default(); run];
+        for (tile, at) in state.iter_mut().zip(&particle_at) {
+            for (l, &i) in at.iter().enumerate().filter(|(_, i)| **i != NO_PAIR) {
+                let i = i as usize;
+                set3(&mut tile.reference, l, x[i]);
+                tile.volume[l] = volume[i];
+                tile.mass[l] = mass[i];
+            }
+        }
+        let span = *offset.last().expect("at least one slot");
+        let block = span.div_ceil(4).max(256);
+        Some(PairTiles {
+            run,
+            particle_at,
+            tile_of,
+            offset,
+            slots,
+            bond_at,
+            cross,
+            state,
+            sums: vec![[[0.0; LANES]; 9]; run],
+            block,
+            reach: span.div_ceil(block),
+        })
+    }
+
+    /// The share of the upper pairs that the lanes take.
+    pub fn coverage(&self, pairs: &ReferencePairs) -> f64 {
+        let upper: usize = (0..self.tile_of.len()).map(|i| pairs.of(i).len() - pairs.upper_start(i)).sum();
+        1.0 - self.cross.len() as f64 / upper.max(1) as f64
+    }
+
+    /// Overwrites `out` with the pair forces on every particle, as `forces::pair_forces` does.
+    pub fn pair_forces(
+        &mut self,
+        pairs: &ReferencePairs,
+        bonds: &[Vec<f64>],
+        input: &ForceInputs,
+        out: &mut [ParticleForce],
+    ) {
+        let c = input.constants;
+        match (c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0, c.hourglass_alpha > 0.0) {
+            (true, true) => self.forces::<true, true>(pairs, bonds, input, out, avx2_available()),
+            (true, false) => self.forces::<true, false>(pairs, bonds, input, out, avx2_available()),
+            (false, true) => self.forces::<false, true>(pairs, bonds, input, out, avx2_available()),
+            (false, false) => self.forces::<false, false>(pairs, bonds, input, out, avx2_available()),
+        }
+    }
+
+    fn forces<const VISCOSITY: bool, const HOURGLASS: bool>(
+        &mut self,
+        pairs: &ReferencePairs,
+        bonds: &[Vec<f64>],
+        input: &ForceInputs,
+        out: &mut [ParticleForce],
+        avx2: bool,
+    ) {
+        self.gather(bonds, input);
+        let (run, slot_count) = (self.run, self.offset.len());
+        let (offset, slots, state) = (&self.offset, &self.slots, &self.state);
+        self.sums.fill([[0.0; LANES]; 9]);
+        for_each_window(&mut self.sums, self.block, self.reach, |start, window| {
+            let tiles = start..(start + self.block).min(run);
+            let job = TileJob { offset, slots, state, slot_count, input, start };
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2, checked at run time just above.
+                return unsafe { job.run_avx2::<VISCOSITY, HOURGLASS>(tiles, window) };
+            }
+            let _ = avx2;
+            job.run::<VISCOSITY, HOURGLASS>(tiles, window);
+        });
+        let sums = &self.sums;
+        let tile_of = &self.tile_of;
+        out.par_iter_mut().enumerate().for_each(|(i, f)| {
+            let (t, l) = (tile_of[i].0 as usize, tile_of[i].1 as usize);
+            let s = &sums[t];
+            *f = ParticleForce {
+                total: [s[0][l], s[1][l], s[2][l]],
+                viscous: [s[3][l], s[4][l], s[5][l]],
+                hourglass: [s[6][l], s[7][l], s[8][l]],
+                ..ParticleForce::default()
+            };
+        });
+        // The cross pairs, one by one in row order.
+        for &(i, k) in &self.cross {
+            let (i, k) = (i as usize, k as usize);
+            let bond = bonds[i][k];
+            if bond == 0.0 {
+                continue;
+            }
+            let row = pairs.of(i);
+            let j = row.partner[k] as usize;
+            let s = Separation::of(input.position[i], input.position[j], input.constants.support);
+            let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, &s, input);
+            out[i].add(1.0, &f);
+            out[j].add(-1.0, &f);
+        }
+    }
+
+    /// This step's particle state and bond weights into the tiles.
+    fn gather(&mut self, bonds: &[Vec<f64>], input: &ForceInputs) {
+        let slot_count = self.offset.len();
+        let (particle_at, bond_at) = (&self.particle_at, &self.bond_at);
+        (&mut self.state, self.slots.par_chunks_mut(slot_count)).into_par_iter().enumerate().for_each(
+            |(t, (tile, slots))| {
+                for (l, &i) in particle_at[t].iter().enumerate().filter(|(_, i)| **i != NO_PAIR) {
+                    let i = i as usize;
+                    set3(&mut tile.position, l, input.position[i]);
+                    set3(&mut tile.velocity, l, input.velocity[i]);
+                    set9(&mut tile.deformation_gradient, l, &input.deformation_gradient[i].0);
+                    set9(&mut tile.pk1_corrected, l, &input.pk1_corrected[i].0);
+                }
+                for (slot, at) in slots.iter_mut().zip(&bond_at[t * slot_count..(t + 1) * slot_count]) {
+                    slot.bond = at.map(|(row, k)| if row == NO_PAIR { 0.0 } else { bonds[row as usize][k as usize] });
+                }
+            },
+        );
+    }
+}
+
+fn set3(field: &mut [Lane; 3], l: usize, v: Vec3) {
+    for (c, x) in field.iter_mut().zip(v) {
+        c[l] = x;
+    }
+}
+
+fn set9(field: &mut [Lane; 9], l: usize, m: &[[f64; 3]; 3]) {
+    for (q, c) in field.iter_mut().enumerate() {
+        c[l] = m[q / 3][q % 3];
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+fn avx2_available() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn avx2_available() -> bool {
+    false
+}
+
+/// One block of tiles' pairs: what a task reads.
+struct TileJob<'a> {
+    offset: &'a [usize],
+    slots: &'a [SlotPairs],
+    state: &'a [TileState],
+    slot_count: usize,
+    input: &'a ForceInputs<'a>,
+    /// The first tile of the window the block writes.
+    start: usize,
+}
+
+impl TileJob<'_> {
+    /// The same code built for AVX2: four lanes a register instead of two. The operations, and so
+    /// the bits, are those of `run` (no fused multiply-add).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2<const VISCOSITY: bool, const HOURGLASS: bool>(
+        &self,
+        tiles: std::ops::Range<usize>,
+        window: &mut [TileSums],
+    ) {
+        self.run::<VISCOSITY, HOURGLASS>(tiles, window)
+    }
+
+    #[inline(always)]
+    fn run<const VISCOSITY: bool, const HOURGLASS: bool>(
+        &self,
+        tiles: std::ops::Range<usize>,
+        window: &mut [TileSums],
+    ) {
+        let run = self.state.len();
+        for t in tiles {
+            let ti = &self.state[t];
+            // Tile t's own pairs add to a local copy, as the scatter's rows do: nothing else writes
+            // to t meanwhile (its partners here all sit in later tiles).
+            let mut own = window[t - self.start];
+            let slots = &self.slots[t * self.slot_count..(t + 1) * self.slot_count];
+            for (slot, &d) in slots.iter().zip(self.offset) {
+                if t + d >= run {
+                    break; // offsets ascend: no lane has a pair in this slot or beyond
+                }
+                if slot.bond == [0.0; LANES] {
+                    continue;
+                }
+                let f = lane_forces::<VISCOSITY, HOURGLASS>(ti, &self.state[t + d], slot, self.input);
+                let theirs = &mut window[t + d - self.start];
+                // A lane without a pair adds +0.0 to its own sum and takes +0.0 from its partner's,
+                // which leaves both as they were: a sum that starts at +0.0 is never -0.0. Taking f
+                // away is adding -f, as the scatter does.
+                let live = slot.bond.map(|b| b != 0.0);
+                for q in 0..9 {
+                    for l in 0..LANES {
+                        let f = if live[l] { f[q][l] } else { 0.0 };
+                        own[q][l] += f;
+                        theirs[q][l] -= f;
+                    }
+                }
+            }
+            window[t - self.start] = own;
+        }
+    }
+}
+
+/// The pair forces on the lanes of tile i from their partners in tile j, in lane l the operations of
+/// `forces::pair_force` for that pair, in its order. A lane without a pair (bond weight 0) computes
+/// something that is never summed.
+#[inline(always)]
+fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
+    ti: &TileState,
+    tj: &TileState,
+    slot: &SlotPairs,
+    input: &ForceInputs,
+) -> TileSums {
+    let c = &input.constants;
+    let h = c.support;
+    let mut out = [[0.0; LANES]; 9];
+    for l in 0..LANES {
+        let dx = [0, 1, 2].map(|a| tj.position[a][l] - ti.position[a][l]);
+        let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+        let (inv_soft, inv_direction) = (1.0 / (r + 0.1 * h), 1.0 / (r + 0.01 * h));
+        let dx0 = [0, 1, 2].map(|a| tj.reference[a][l] - ti.reference[a][l]);
+        let (bond, dw_over_r) = (slot.bond[l], slot.dw_over_r[l]);
+        let vol_ij = ti.volume[l] * tj.volume[l] * bond;
+
+        let (pi, pj) = (&ti.pk1_corrected, &tj.pk1_corrected);
+        let g = [dw_over_r * dx0[0], dw_over_r * dx0[1], dw_over_r * dx0[2]];
+        let mut total = [0.0; 3];
+        for (k, t) in total.iter_mut().enumerate() {
+            let (a, b) = (3 * k, 3 * k);
+            *t = -vol_ij
+                * ((pi[a][l] + pj[b][l]) * g[0]
+                    + (pi[a + 1][l] + pj[b + 1][l]) * g[1]
+                    + (pi[a + 2][l] + pj[b + 2][l]) * g[2]);
+        }
+
+        let mut viscous = [0.0; 3];
+        if VISCOSITY {
+            let dv = [0, 1, 2].map(|a| tj.velocity[a][l] - ti.velocity[a][l]);
+            let mu = h * (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft * inv_soft;
+            let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
+            let magnitude = bond * (ti.mass[l] * tj.mass[l]) * pressure * dw_over_r * slot.r0[l] * inv_direction;
+            viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
+        }
+
+        let mut hourglass = [0.0; 3];
+        if HOURGLASS {
+            let (fi, fj) = (&ti.deformation_gradient, &tj.deformation_gradient);
+            let mut projected = 0.0;
+            for (k, &d) in dx.iter().enumerate() {
+                let a = 3 * k;
+                let predicted = (fi[a][l] + fj[a][l]) * 0.5 * dx0[0]
+                    + (fi[a + 1][l] + fj[a + 1][l]) * 0.5 * dx0[1]
+                    + (fi[a + 2][l] + fj[a + 2][l]) * 0.5 * dx0[2];
+                projected += (predicted - d) * d;
+            }
+            // f64::clamp's values, without its panic on NaN bounds (a lane without a pair may hold them).
+            let (lo, hi, x) = (-0.1 * r, 0.1 * r, projected * inv_soft);
+            let projected = if x < lo {
+                lo
+            } else if x > hi {
+                hi
+            } else {
+                x
+            };
+            let magnitude = -c.hourglass_alpha
+                * c.youngs_modulus
+                * vol_ij
+                * slot.hourglass_weight[l]
+                * 0.5
+                * projected
+                * inv_direction;
+            hourglass = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
+        }
+        for a in 0..3 {
+            out[a][l] = total[a] + viscous[a] + hourglass[a];
+            out[3 + a][l] = viscous[a];
+            out[6 + a][l] = hourglass[a];
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::forces::{ForceConstants, pair_forces};
+    use crate::solver::kernel::{Kernel, KernelKind};
+    use crate::solver::neighbours::NeighbourList;
+    use crate::solver::tensor::Mat3;
+
+    /// A deterministic value in [-1, 1) from a key.
+    fn noise(key: u64) -> f64 {
+        let mut z = key.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// Pass 2's inputs on a 40 x 30 x 6 lattice at 1 mm: every field randomised, a tenth of the
+    /// bonds broken and the rest weakened, the same weight in both rows of a pair.
+    struct Case {
+        pairs: ReferencePairs,
+        bonds: Vec<Vec<f64>>,
+        mass: Vec<f64>,
+        volume: Vec<f64>,
+        position: Vec<Vec3>,
+        velocity: Vec<Vec3>,
+        deformation_gradient: Vec<Mat3>,
+        pk1: Vec<Mat3>,
+        kernel: Kernel,
+    }
+
+    fn case(jitter: f64) -> Case {
+        let dx = 1e-3;
+        let mut reference = Vec::new();
+        for z in 0..6 {
+            for y in 0..30 {
+                for x in 0..40 {
+                    let key = reference.len() as u64 * 3;
+                    let site = [x as f64, y as f64, z as f64];
+                    reference.push([0, 1, 2].map(|a| dx * (site[a] + jitter * noise(key + a as u64))));
+                }
+            }
+        }
+        let n = reference.len();
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.2 * dx);
+        let pairs = ReferencePairs::build(&reference, &NeighbourList::build(&reference, kernel.support()), &kernel);
+        let bonds = (0..n)
+            .map(|i| {
+                let row = pairs.of(i);
+                row.partner
+                    .iter()
+                    .map(|&j| {
+                        let key = (i.min(j as usize) * n + i.max(j as usize)) as u64;
+                        let w = 0.5 * (noise(key) + 1.0);
+                        if w < 0.1 { 0.0 } else { w }
+                    })
+                    .collect()
+            })
+            .collect();
+        let field = |i: usize, k: u64, scale: f64| scale * noise(1_000_003 * i as u64 + k);
+        let matrix = |i: usize, k: u64, diagonal: f64, scale: f64| {
+            Mat3(std::array::from_fn(|r| {
+                std::array::from_fn(
+                    |c| if r == c { diagonal } else { 0.0 } + field(i, k + 3 * r as u64 + c as u64, scale),
+                )
+            }))
+        };
+        let volume: Vec<f64> = (0..n).map(|i| dx * dx * dx * (1.0 + field(i, 1, 0.3))).collect();
+        Case {
+            mass: volume.iter().map(|v| 2207.0 * v).collect(),
+            position: (0..n).map(|i| [0, 1, 2].map(|a| reference[i][a] + field(i, 2 + a as u64, 0.05 * dx))).collect(),
+            velocity: (0..n).map(|i| [0, 1, 2].map(|a| field(i, 5 + a as u64, 50.0))).collect(),
+            deformation_gradient: (0..n).map(|i| matrix(i, 10, 1.0, 0.02)).collect(),
+            pk1: (0..n).map(|i| matrix(i, 20, 0.0, 3e7)).collect(),
+            volume,
+            bonds,
+            pairs,
+            kernel,
+        }
+    }
+
+    impl Case {
+        fn input(&self) -> ForceInputs<'_> {
+            ForceInputs {
+                constants: ForceConstants {
+                    support: self.kernel.support(),
+                    wave_speed: 3770.0,
+                    density: 2207.0,
+                    youngs_modulus: 29.7e9,
+                    viscosity_q1: 1.0,
+                    viscosity_q2: 2.0,
+                    hourglass_alpha: 1.0,
+                },
+                mass: &self.mass,
+                volume: &self.volume,
+                position: &self.position,
+                velocity: &self.velocity,
+                deformation_gradient: &self.deformation_gradient,
+                pk1_corrected: &self.pk1,
+            }
+        }
+
+        fn tiles(&self) -> Option<PairTiles> {
+            PairTiles::build(&self.pairs, 1e-3, &self.mass, &self.volume)
+        }
+    }
+
+    fn components(f: &ParticleForce) -> [f64; 9] {
+        std::array::from_fn(|q| [f.total, f.viscous, f.hourglass][q / 3][q % 3])
+    }
+
+    /// The same pair forces summed in another order: every component agrees with the scatter's to a
+    /// few roundings of the largest pair force, about 60 of which a particle sums.
+    #[test]
+    fn the_lanes_give_the_pair_forces_of_the_scatter() {
+        let case = case(0.0);
+        let input = case.input();
+        let mut tiles = case.tiles().expect("a lattice takes the lanes");
+        assert!(tiles.coverage(&case.pairs) > 0.8, "coverage {}", tiles.coverage(&case.pairs));
+        let n = case.mass.len();
+        let (mut lanes, mut rows) = (vec![ParticleForce::default(); n], vec![ParticleForce::default(); n]);
+        tiles.pair_forces(&case.pairs, &case.bonds, &input, &mut lanes);
+        pair_forces(&case.pairs, &case.bonds, &input, &mut rows);
+        for q in 0..9 {
+            let scale = rows.iter().map(|f| components(f)[q].abs()).fold(0.0, f64::max);
+            assert!(scale > 0.0);
+            for i in 0..n {
+                let (a, b) = (components(&lanes[i])[q], components(&rows[i])[q]);
+                // 60 terms, each rounded once more or less: 60 * 1.1e-16 of the largest, with a margin.
+                assert!((a - b).abs() <= 1e-13 * scale, "particle {i}, component {q}: {a:e} against {b:e}");
+            }
+        }
+    }
+
+    /// The AVX2 build of the lanes and the plain one give the same bits.
+    #[test]
+    fn the_vector_width_does_not_change_a_bit() {
+        if !avx2_available() {
+            eprintln!("no AVX2 here: nothing to compare");
+            return;
+        }
+        let case = case(0.0);
+        let input = case.input();
+        let mut tiles = case.tiles().expect("a lattice takes the lanes");
+        let n = case.mass.len();
+        let (mut wide, mut narrow) = (vec![ParticleForce::default(); n], vec![ParticleForce::default(); n]);
+        tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut wide, true);
+        tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut narrow, false);
+        let bits = |f: &[ParticleForce]| f.iter().flat_map(|f| components(f).map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&wide), bits(&narrow));
+    }
+
+    /// A jittered packing still finds its sites; one whose particles share sites, or too few particles
+    /// for a run of tiles, take the scatter.
+    #[test]
+    fn only_a_lattice_takes_the_lanes() {
+        assert!(case(0.1).tiles().is_some());
+        assert!(case(0.45).tiles().is_none());
+        let small: Vec<Vec3> = (0..1000).map(|i| [(i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64]).collect();
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.2);
+        let pairs = ReferencePairs::build(&small, &NeighbourList::build(&small, kernel.support()), &kernel);
+        assert!(PairTiles::build(&pairs, 1.0, &vec![1.0; 1000], &vec![1.0; 1000]).is_none());
+    }
+}
