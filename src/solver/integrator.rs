@@ -201,6 +201,8 @@ pub struct Simulation {
     bonds: Vec<Vec<f64>>,
     /// Pass 2's pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows' scatter.
     tiles: Option<PairTiles>,
+    /// Per particle: its bond row changed since the lanes last read it.
+    stale_bond_rows: Vec<bool>,
     /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
     active: Vec<bool>,
     /// The damage the bonds were last updated with, and whether a row holds bonds about to break.
@@ -338,6 +340,7 @@ impl Simulation {
             pairs,
             shape_inverse,
             tiles,
+            stale_bond_rows: vec![true; n],
             bonds,
             active: vec![true; n],
             bonded_damage: vec![0.0; n],
@@ -794,6 +797,10 @@ impl Simulation {
     /// Rebuilds the shape inverses of the rows flagged in `row_changed` and deletes a particle whose
     /// remaining bonds no longer span space.
     fn rebuild_shape_inverses(&mut self) {
+        // Every change of the bonds passes here, with its rows flagged.
+        for (stale, &changed) in self.stale_bond_rows.iter_mut().zip(&self.row_changed) {
+            *stale |= changed;
+        }
         if !self.numerics.gradient_correction {
             return;
         }
@@ -862,7 +869,9 @@ impl Simulation {
         };
         let started = Instant::now();
         match &mut self.tiles {
-            Some(tiles) => tiles.pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force),
+            Some(tiles) => {
+                tiles.pair_forces(&self.pairs, &self.bonds, &mut self.stale_bond_rows, &input, &mut self.new_force)
+            }
             None => pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force),
         }
         let paired = Instant::now();

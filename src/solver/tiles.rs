@@ -1,7 +1,7 @@
 //! Pass 2's pairs in vector lanes. Each particle of a lattice body sits at a site; the lattice is
 //! cut into LANES slabs across its longest axis, and tile t holds the particles at the same place t
-//! of every slab, one lane each. Tiles number the slab's sites with the shortest axis fastest, so a
-//! geometric offset is one tile difference d everywhere: the pairs of a tile's lanes at one offset all
+//! of every slab, one lane each. Tiles number a slab's sites as a box, so a geometric offset is one
+//! tile difference d everywhere: the pairs of a tile's lanes at one offset all
 //! lie between tile t and tile t + d, one slot. Each lane then reads its partner from one tile, as
 //! aligned vector loads, where pair by pair each partner was a scattered load (docs/PERFORMANCE.md).
 //! A pair that crosses from one slab into the next is a cross pair and is taken one by one.
@@ -44,10 +44,9 @@ struct TileState {
     mass: Lane,
 }
 
-/// A tile's pairs in one slot: bond weight (0 where a lane has no pair) and reference data.
+/// A tile's pairs in one slot: their reference data.
 #[derive(Clone, Copy, Debug, Default)]
 struct SlotPairs {
-    bond: Lane,
     dw_over_r: Lane,
     r0: Lane,
     hourglass_weight: Lane,
@@ -67,9 +66,14 @@ pub struct PairTiles {
     offset: Vec<usize>,
     /// Tile t's slot s at t * slots + s.
     slots: Vec<SlotPairs>,
-    /// Where each lane's bond weight sits: the upper row (the lower particle index) and the position
-    /// in it, as the scatter reads it; (NO_PAIR, _) where the lane has no pair. As `slots`.
-    bond_at: Vec<[(u32, u32); LANES]>,
+    /// The slots' bond weights, 0 where a lane has no pair, as `slots`: apart from the constant
+    /// reference data, so that gathering them each step writes only them.
+    bond: Vec<Lane>,
+    /// Where each lane's bond weight sits in the row of the lane's particle (NO_PAIR: the lane has no
+    /// pair), as `slots`. The rows of a pair hold the same weight, bit for bit (the bond updates
+    /// compute it from the pair's symmetric data), so this is the weight the scatter reads from the
+    /// upper row; one row a lane keeps the reads together.
+    bond_at: Vec<[u32; LANES]>,
     /// Upper pairs (i, row position) from one slab into another, in row order.
     cross: Vec<(u32, u32)>,
     state: Vec<TileState>,
@@ -96,19 +100,32 @@ impl PairTiles {
             sites.push(c.map(|c| c.round() as usize));
         }
         let dims = [0, 1, 2].map(|a| sites.iter().map(|c| c[a]).max().unwrap_or(0) + 1);
-        // Slabs across the longest axis; within a slab the shortest axis fastest, the slab's own
-        // width next: the largest tile offset of a pair is then about two planes of the two shorter extents.
+        // Slabs across the longest axis. Within a slab, tiles follow the particles' own fastest axis
+        // (the state is gathered each step in runs along it), then the shorter of the two other
+        // extents: the largest tile offset of a pair is about two rows of it.
         let split = (0..3).max_by_key(|&a| dims[a]).unwrap_or(0);
-        let (fast, slow) = {
-            let others: Vec<usize> = (0..3).filter(|&a| a != split).collect();
-            if dims[others[0]] <= dims[others[1]] { (others[0], others[1]) } else { (others[1], others[0]) }
-        };
         let width = dims[split].div_ceil(LANES);
-        let run = dims[fast] * width * dims[slow];
+        let index_fast =
+            (0..3).max_by_key(|&a| sites.windows(2).filter(|w| w[1][a] == w[0][a] + 1).count()).unwrap_or(0);
+        let others: Vec<usize> = (0..3).filter(|&a| a != split).collect();
+        let fast = if index_fast != split {
+            index_fast
+        } else if dims[others[0]] <= dims[others[1]] {
+            others[0]
+        } else {
+            others[1]
+        };
+        let other = others.iter().copied().find(|&a| a != fast).unwrap_or(fast);
+        let extent = [dims[fast], dims[other], width];
+        let (mid, slow) = if extent[1] <= extent[2] { (1, 2) } else { (2, 1) };
+        let run = extent.iter().product::<usize>();
         if run < MIN_RUN || run > 4 * n {
             return None;
         }
-        let place = |c: [usize; 3]| (c[fast] + dims[fast] * (c[split] % width + width * c[slow]), c[split] / width);
+        let place = |c: [usize; 3]| {
+            let k = [c[fast], c[other], c[split] % width];
+            (k[0] + extent[0] * (k[mid] + extent[mid] * k[slow]), c[split] / width)
+        };
         let mut particle_at = vec![[NO_PAIR; LANES]; run];
         let mut tile_of = Vec::with_capacity(n);
         for (i, &c) in sites.iter().enumerate() {
@@ -142,9 +159,9 @@ impl PairTiles {
             return None;
         }
         let mut slots = vec![SlotPairs::default(); run * slot_count];
-        let mut bond_at = vec![[(NO_PAIR, 0); LANES]; run * slot_count];
+        let mut bond_at = vec![[NO_PAIR; LANES]; run * slot_count];
         let mut cross = Vec::new();
-        for i in 0..n {
+        for (i, &(tile_i, _)) in tile_of.iter().enumerate() {
             let row = pairs.of(i);
             for k in pairs.upper_start(i)..row.len() {
                 let Some((t, l, d)) = lane_pair(i, row.partner[k] as usize) else {
@@ -153,7 +170,13 @@ impl PairTiles {
                 };
                 let s = offset.binary_search(&d).expect("every in-slab offset is a slot");
                 let at = t * slot_count + s;
-                bond_at[at][l] = (i as u32, k as u32);
+                let j = row.partner[k] as usize;
+                // The lane's particle is the pair's one in tile t.
+                bond_at[at][l] = if tile_i as usize == t {
+                    k as u32
+                } else {
+                    pairs.of(j).find(i).expect("the pair lists are symmetric") as u32
+                };
                 slots[at].dw_over_r[l] = row.dw_over_r[k];
                 slots[at].r0[l] = row.r0[k];
                 slots[at].hourglass_weight[l] = row.hourglass_weight[k];
@@ -175,6 +198,7 @@ impl PairTiles {
             particle_at,
             tile_of,
             offset,
+            bond: vec![[0.0; LANES]; slots.len()],
             slots,
             bond_at,
             cross,
@@ -192,13 +216,18 @@ impl PairTiles {
     }
 
     /// Overwrites `out` with the pair forces on every particle, as `forces::pair_forces` does.
+    /// `stale_rows` flags the particles whose bond rows changed since the last call (all at the
+    /// first); their tiles' bond weights are gathered again, and the flags cleared.
     pub fn pair_forces(
         &mut self,
         pairs: &ReferencePairs,
         bonds: &[Vec<f64>],
+        stale_rows: &mut [bool],
         input: &ForceInputs,
         out: &mut [ParticleForce],
     ) {
+        self.gather(bonds, stale_rows, input);
+        stale_rows.fill(false);
         let c = input.constants;
         match (c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0, c.hourglass_alpha > 0.0) {
             (true, true) => self.forces::<true, true>(pairs, bonds, input, out, avx2_available()),
@@ -216,13 +245,12 @@ impl PairTiles {
         out: &mut [ParticleForce],
         avx2: bool,
     ) {
-        self.gather(bonds, input);
         let (run, slot_count) = (self.run, self.offset.len());
-        let (offset, slots, state) = (&self.offset, &self.slots, &self.state);
+        let (offset, slots, bond, state) = (&self.offset, &self.slots, &self.bond, &self.state);
         self.sums.fill([[0.0; LANES]; 9]);
         for_each_window(&mut self.sums, self.block, self.reach, |start, window| {
             let tiles = start..(start + self.block).min(run);
-            let job = TileJob { offset, slots, state, slot_count, input, start };
+            let job = TileJob { offset, slots, bond, state, slot_count, input, start };
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: the CPU has AVX2, checked at run time just above.
@@ -259,21 +287,31 @@ impl PairTiles {
         }
     }
 
-    /// This step's particle state and bond weights into the tiles.
-    fn gather(&mut self, bonds: &[Vec<f64>], input: &ForceInputs) {
+    /// This step's particle state, and the bond weights of the stale rows, into the tiles.
+    fn gather(&mut self, bonds: &[Vec<f64>], stale_rows: &[bool], input: &ForceInputs) {
         let slot_count = self.offset.len();
         let (particle_at, bond_at) = (&self.particle_at, &self.bond_at);
-        (&mut self.state, self.slots.par_chunks_mut(slot_count)).into_par_iter().enumerate().for_each(
-            |(t, (tile, slots))| {
-                for (l, &i) in particle_at[t].iter().enumerate().filter(|(_, i)| **i != NO_PAIR) {
+        (&mut self.state, self.bond.par_chunks_mut(slot_count)).into_par_iter().enumerate().for_each(
+            |(t, (tile, weights))| {
+                let bond_at = &bond_at[t * slot_count..(t + 1) * slot_count];
+                let stale = particle_at[t].iter().any(|&i| i != NO_PAIR && stale_rows[i as usize]);
+                for (l, &i) in particle_at[t].iter().enumerate() {
+                    if i == NO_PAIR {
+                        weights.iter_mut().for_each(|w| w[l] = 0.0);
+                        continue;
+                    }
                     let i = i as usize;
                     set3(&mut tile.position, l, input.position[i]);
                     set3(&mut tile.velocity, l, input.velocity[i]);
                     set9(&mut tile.deformation_gradient, l, &input.deformation_gradient[i].0);
                     set9(&mut tile.pk1_corrected, l, &input.pk1_corrected[i].0);
-                }
-                for (slot, at) in slots.iter_mut().zip(&bond_at[t * slot_count..(t + 1) * slot_count]) {
-                    slot.bond = at.map(|(row, k)| if row == NO_PAIR { 0.0 } else { bonds[row as usize][k as usize] });
+                    if !stale {
+                        continue;
+                    }
+                    let row = &bonds[i];
+                    for (w, at) in weights.iter_mut().zip(bond_at) {
+                        w[l] = if at[l] == NO_PAIR { 0.0 } else { row[at[l] as usize] };
+                    }
                 }
             },
         );
@@ -306,6 +344,7 @@ fn avx2_available() -> bool {
 struct TileJob<'a> {
     offset: &'a [usize],
     slots: &'a [SlotPairs],
+    bond: &'a [Lane],
     state: &'a [TileState],
     slot_count: usize,
     input: &'a ForceInputs<'a>,
@@ -338,20 +377,20 @@ impl TileJob<'_> {
             // Tile t's own pairs add to a local copy, as the scatter's rows do: nothing else writes
             // to t meanwhile (its partners here all sit in later tiles).
             let mut own = window[t - self.start];
-            let slots = &self.slots[t * self.slot_count..(t + 1) * self.slot_count];
-            for (slot, &d) in slots.iter().zip(self.offset) {
+            let slots = t * self.slot_count..(t + 1) * self.slot_count;
+            for ((slot, bond), &d) in self.slots[slots.clone()].iter().zip(&self.bond[slots]).zip(self.offset) {
                 if t + d >= run {
                     break; // offsets ascend: no lane has a pair in this slot or beyond
                 }
-                if slot.bond == [0.0; LANES] {
+                if *bond == [0.0; LANES] {
                     continue;
                 }
-                let f = lane_forces::<VISCOSITY, HOURGLASS>(ti, &self.state[t + d], slot, self.input);
+                let f = lane_forces::<VISCOSITY, HOURGLASS>(ti, &self.state[t + d], slot, bond, self.input);
                 let theirs = &mut window[t + d - self.start];
                 // A lane without a pair adds +0.0 to its own sum and takes +0.0 from its partner's,
                 // which leaves both as they were: a sum that starts at +0.0 is never -0.0. Taking f
                 // away is adding -f, as the scatter does.
-                let live = slot.bond.map(|b| b != 0.0);
+                let live = bond.map(|b| b != 0.0);
                 for q in 0..9 {
                     for l in 0..LANES {
                         let f = if live[l] { f[q][l] } else { 0.0 };
@@ -373,6 +412,7 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
     ti: &TileState,
     tj: &TileState,
     slot: &SlotPairs,
+    bond: &Lane,
     input: &ForceInputs,
 ) -> TileSums {
     let c = &input.constants;
@@ -383,7 +423,7 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
         let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
         let (inv_soft, inv_direction) = (1.0 / (r + 0.1 * h), 1.0 / (r + 0.01 * h));
         let dx0 = [0, 1, 2].map(|a| tj.reference[a][l] - ti.reference[a][l]);
-        let (bond, dw_over_r) = (slot.bond[l], slot.dw_over_r[l]);
+        let (bond, dw_over_r) = (bond[l], slot.dw_over_r[l]);
         let vol_ij = ti.volume[l] * tj.volume[l] * bond;
 
         let (pi, pj) = (&ti.pk1_corrected, &tj.pk1_corrected);
@@ -564,7 +604,7 @@ mod tests {
         assert!(tiles.coverage(&case.pairs) > 0.8, "coverage {}", tiles.coverage(&case.pairs));
         let n = case.mass.len();
         let (mut lanes, mut rows) = (vec![ParticleForce::default(); n], vec![ParticleForce::default(); n]);
-        tiles.pair_forces(&case.pairs, &case.bonds, &input, &mut lanes);
+        tiles.pair_forces(&case.pairs, &case.bonds, &mut vec![true; n], &input, &mut lanes);
         pair_forces(&case.pairs, &case.bonds, &input, &mut rows);
         for q in 0..9 {
             let scale = rows.iter().map(|f| components(f)[q].abs()).fold(0.0, f64::max);
@@ -589,6 +629,7 @@ mod tests {
         let mut tiles = case.tiles().expect("a lattice takes the lanes");
         let n = case.mass.len();
         let (mut wide, mut narrow) = (vec![ParticleForce::default(); n], vec![ParticleForce::default(); n]);
+        tiles.gather(&case.bonds, &vec![true; n], &input);
         tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut wide, true);
         tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut narrow, false);
         let bits = |f: &[ParticleForce]| f.iter().flat_map(|f| components(f).map(f64::to_bits)).collect::<Vec<_>>();
