@@ -2,7 +2,7 @@
 //! viscosity and the hourglass control. Every pair force is exactly antisymmetric (PHYSICS.md §1.5),
 //! so each pair is evaluated once, on the upper half of the rows (j > i), and added to i and
 //! subtracted from j: half the work of a gather over full rows, and momentum conserved to the last
-//! bit. Does not integrate.
+//! bit. Lattice bodies take the same pair forces in vector lanes instead (`tiles`). Does not integrate.
 //!
 //! The scatter stays deterministic under any thread count: particles are cut into fixed blocks (a
 //! quarter of the widest index span of a pair, or more), so a block's pairs write only into itself
@@ -67,6 +67,7 @@ impl ParticleForce {
 }
 
 /// The force of one pair on its first particle i; j feels the opposite.
+#[derive(Clone, Copy, Debug, Default)]
 pub(super) struct PairForce {
     total: Vec3,
     viscous: Vec3,

@@ -12,7 +12,7 @@
 //! (tile blocks, then the cross pairs in row order), whatever the thread count or the vector width
 //! of the machine.
 
-use super::forces::{ForceInputs, ParticleForce, Separation, for_each_window, pair_force};
+use super::forces::{ForceInputs, PairForce, ParticleForce, Separation, for_each_window, pair_force};
 use super::reference::ReferencePairs;
 use super::tensor::Vec3;
 use rayon::prelude::*;
@@ -74,8 +74,9 @@ pub struct PairTiles {
     /// compute it from the pair's symmetric data), so this is the weight the scatter reads from the
     /// upper row; one row a lane keeps the reads together.
     bond_at: Vec<[u32; LANES]>,
-    /// Upper pairs (i, row position) from one slab into another, in row order.
+    /// Upper pairs (i, row position) from one slab into another, in row order, and their forces.
     cross: Vec<(u32, u32)>,
+    cross_force: Vec<PairForce>,
     state: Vec<TileState>,
     sums: Vec<TileSums>,
     /// Tiles per block of the deterministic scatter, and how many blocks beyond its own a block's
@@ -118,7 +119,8 @@ impl PairTiles {
         let other = others.iter().copied().find(|&a| a != fast).unwrap_or(fast);
         let extent = [dims[fast], dims[other], width];
         let (mid, slow) = if extent[1] <= extent[2] { (1, 2) } else { (2, 1) };
-        let run = extent.iter().product::<usize>();
+        // Too few tiles to pay, or a box of sites far emptier than the body (no lattice).
+        let run = extent.iter().try_fold(1usize, |a, &b| a.checked_mul(b))?;
         if run < MIN_RUN || run > 4 * n {
             return None;
         }
@@ -201,6 +203,7 @@ impl PairTiles {
             bond: vec![[0.0; LANES]; slots.len()],
             slots,
             bond_at,
+            cross_force: vec![PairForce::default(); cross.len()],
             cross,
             state,
             sums: vec![[[0.0; LANES]; 9]; run],
@@ -253,7 +256,7 @@ impl PairTiles {
             let job = TileJob { offset, slots, bond, state, slot_count, input, start };
             #[cfg(target_arch = "x86_64")]
             if avx2 {
-                // SAFETY: the CPU has AVX2, checked at run time just above.
+                // SAFETY: `avx2` is true only where `avx2_available()` found AVX2 on this CPU.
                 return unsafe { job.run_avx2::<VISCOSITY, HOURGLASS>(tiles, window) };
             }
             let _ = avx2;
@@ -271,19 +274,24 @@ impl PairTiles {
                 ..ParticleForce::default()
             };
         });
-        // The cross pairs, one by one in row order.
-        for &(i, k) in &self.cross {
+        // The cross pairs: their forces in parallel, then summed one by one in row order.
+        let cross = &self.cross;
+        self.cross_force.par_iter_mut().zip(cross).for_each(|(f, &(i, k))| {
             let (i, k) = (i as usize, k as usize);
             let bond = bonds[i][k];
-            if bond == 0.0 {
-                continue;
+            if bond != 0.0 {
+                let row = pairs.of(i);
+                let j = row.partner[k] as usize;
+                let s = Separation::of(input.position[i], input.position[j], input.constants.support);
+                *f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, &s, input);
             }
-            let row = pairs.of(i);
-            let j = row.partner[k] as usize;
-            let s = Separation::of(input.position[i], input.position[j], input.constants.support);
-            let f = pair_force::<VISCOSITY, HOURGLASS>(&row, k, j, bond, &s, input);
-            out[i].add(1.0, &f);
-            out[j].add(-1.0, &f);
+        });
+        for (f, &(i, k)) in self.cross_force.iter().zip(cross) {
+            let (i, k) = (i as usize, k as usize);
+            if bonds[i][k] != 0.0 {
+                out[i].add(1.0, f);
+                out[pairs.of(i).partner[k] as usize].add(-1.0, f);
+            }
         }
     }
 
