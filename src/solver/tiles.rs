@@ -414,7 +414,8 @@ impl TileJob<'_> {
 
 /// The pair forces on the lanes of tile i from their partners in tile j, in lane l the operations of
 /// `forces::pair_force` for that pair, in its order. A lane without a pair (bond weight 0) computes
-/// something that is never summed.
+/// something that is never summed. A change to one of the two must go into both (the physics and
+/// its comments live there); `the_lanes_give_the_pair_forces_of_the_scatter` compares them.
 #[inline(always)]
 fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
     ti: &TileState,
