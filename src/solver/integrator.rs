@@ -272,7 +272,12 @@ impl Simulation {
         let neighbours = NeighbourList::build(&body.position, kernel.support());
         let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
         let bonds = intact_bonds(&pairs);
-        let tiles = PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume);
+        // The lanes read a pair's bond weight from either of its rows. `Separation::Stretch` can leave
+        // the two rows apart for a step (a particle deleted as degenerate keeps its row while its
+        // partners cut theirs), so it keeps the scatter, which reads the upper row.
+        let tiles = (numerics.separation != Separation::Stretch)
+            .then(|| PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume))
+            .flatten();
         let shape_inverse = shape_inverses(&pairs, &bonds, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
         let mut fastest = body

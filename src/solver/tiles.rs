@@ -121,7 +121,7 @@ impl PairTiles {
         let (mid, slow) = if extent[1] <= extent[2] { (1, 2) } else { (2, 1) };
         // Too few tiles to pay, or a box of sites far emptier than the body (no lattice).
         let run = extent.iter().try_fold(1usize, |a, &b| a.checked_mul(b))?;
-        if run < MIN_RUN || run > 4 * n {
+        if run < MIN_RUN || run > 4 * n || run.max(n) > u32::MAX as usize {
             return None;
         }
         let place = |c: [usize; 3]| {
@@ -233,14 +233,17 @@ impl PairTiles {
         stale_rows.fill(false);
         let c = input.constants;
         match (c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0, c.hourglass_alpha > 0.0) {
-            (true, true) => self.forces::<true, true>(pairs, bonds, input, out, avx2_available()),
-            (true, false) => self.forces::<true, false>(pairs, bonds, input, out, avx2_available()),
-            (false, true) => self.forces::<false, true>(pairs, bonds, input, out, avx2_available()),
-            (false, false) => self.forces::<false, false>(pairs, bonds, input, out, avx2_available()),
+            // SAFETY: the flag is what `avx2_available()` found on this CPU.
+            (true, true) => unsafe { self.forces::<true, true>(pairs, bonds, input, out, avx2_available()) },
+            (true, false) => unsafe { self.forces::<true, false>(pairs, bonds, input, out, avx2_available()) },
+            (false, true) => unsafe { self.forces::<false, true>(pairs, bonds, input, out, avx2_available()) },
+            (false, false) => unsafe { self.forces::<false, false>(pairs, bonds, input, out, avx2_available()) },
         }
     }
 
-    fn forces<const VISCOSITY: bool, const HOURGLASS: bool>(
+    /// # Safety
+    /// `avx2` may be true only where `avx2_available()` is.
+    unsafe fn forces<const VISCOSITY: bool, const HOURGLASS: bool>(
         &mut self,
         pairs: &ReferencePairs,
         bonds: &[Vec<f64>],
@@ -256,7 +259,7 @@ impl PairTiles {
             let job = TileJob { offset, slots, bond, state, slot_count, input, start };
             #[cfg(target_arch = "x86_64")]
             if avx2 {
-                // SAFETY: `avx2` is true only where `avx2_available()` found AVX2 on this CPU.
+                // SAFETY: `avx2` is true only where `avx2_available()` found AVX2 (the caller's contract).
                 return unsafe { job.run_avx2::<VISCOSITY, HOURGLASS>(tiles, window) };
             }
             let _ = avx2;
@@ -639,8 +642,11 @@ mod tests {
         let n = case.mass.len();
         let (mut wide, mut narrow) = (vec![ParticleForce::default(); n], vec![ParticleForce::default(); n]);
         tiles.gather(&case.bonds, &vec![true; n], &input);
-        tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut wide, true);
-        tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut narrow, false);
+        // SAFETY: AVX2 was found above.
+        unsafe {
+            tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut wide, true);
+            tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut narrow, false);
+        }
         let bits = |f: &[ParticleForce]| f.iter().flat_map(|f| components(f).map(f64::to_bits)).collect::<Vec<_>>();
         assert_eq!(bits(&wide), bits(&narrow));
     }
