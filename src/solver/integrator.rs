@@ -199,7 +199,7 @@ pub struct Simulation {
     // State.
     /// Bond weights s_ij = 1 - max(D_i, D_j) per directed pair, row by row; 0 once deleted.
     bonds: Vec<Vec<f64>>,
-    /// Pass 2's pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows' scatter.
+    /// Both passes' pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows.
     tiles: Option<PairTiles>,
     /// Per particle: its bond row changed since the lanes last read it.
     stale_bond_rows: Vec<bool>,
@@ -843,6 +843,10 @@ impl Simulation {
         let (pairs, volume, x, v_half, b) =
             (&self.pairs, &self.volume, &self.position, &self.velocity, &self.shape_inverse);
         let (material, crack_band, bonds, active) = (&self.material, &self.crack_band, &self.bonds, &self.active);
+        if let Some(tiles) = &mut self.tiles {
+            tiles.sum_gradients(bonds, &mut self.stale_bond_rows, x, v_half);
+        }
+        let lanes = self.tiles.as_ref();
         let strength = &self.strength_factor;
         (&mut self.material_point, &mut self.deformation_gradient, &mut self.det_f, &mut self.pk1_corrected)
             .into_par_iter()
@@ -852,7 +856,12 @@ impl Simulation {
                     (*det_out, *pk1_out) = (1.0, Mat3::ZERO);
                     return;
                 }
-                let (f, f_rate) = deformation_gradient(pairs.of(i), &bonds[i], volume, x, v_half, &b[i]);
+                let (f, f_rate) = match lanes {
+                    Some(tiles) => {
+                        tiles.gradient_sums_of(pairs.of(i), &bonds[i], volume, x, v_half).deformation_gradient(&b[i])
+                    }
+                    None => deformation_gradient(pairs.of(i), &bonds[i], volume, x, v_half, &b[i]),
+                };
                 let state =
                     update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], strength[i], dt);
                 (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);

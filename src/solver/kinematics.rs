@@ -17,28 +17,54 @@ pub fn deformation_gradient(
     velocity: &[Vec3],
     shape_inverse: &Mat3,
 ) -> (Mat3, Mat3) {
-    let i = row.i;
-    let (xi, vi, xi0) = (position[i], velocity[i], row.reference[i]);
-    // Σ_j V_j (u_j - u_i) ⊗ g_ij and Σ_j V_j (v_j - v_i) ⊗ g_ij, accumulated with the sign folded
-    // into the weight; written out so that the loop compiles to straight multiply-adds.
-    let mut du_g = [[0.0; 3]; 3];
-    let mut dv_g = [[0.0; 3]; 3];
-    for ((&j, &dw_over_r), &bond) in row.partner.iter().zip(row.dw_over_r).zip(bonds) {
-        let j = j as usize;
-        let dx0 = sub(row.reference[j], xi0);
-        let weighted = scale(-volume[j] * bond * dw_over_r, dx0);
+    let mut sums = GradientSums::default();
+    for (k, &bond) in bonds.iter().enumerate() {
+        sums.add_pair(row, k, bond, volume, position, velocity);
+    }
+    sums.deformation_gradient(shape_inverse)
+}
+
+/// Σ_j V_j (u_j - u_i) ⊗ g_ij and Σ_j V_j (v_j - v_i) ⊗ g_ij of one particle, with the sign folded
+/// into the weight: F and Ḟ before the shape inverse.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GradientSums {
+    pub du_g: [[f64; 3]; 3],
+    pub dv_g: [[f64; 3]; 3],
+}
+
+impl GradientSums {
+    /// Adds the row's k-th pair with bond weight `bond`; written out so that the loop compiles to
+    /// straight multiply-adds. The lanes of `tiles` do the same operations.
+    #[inline(always)]
+    pub fn add_pair(
+        &mut self,
+        row: PairRow,
+        k: usize,
+        bond: f64,
+        volume: &[f64],
+        position: &[Vec3],
+        velocity: &[Vec3],
+    ) {
+        let (i, j) = (row.i, row.partner[k] as usize);
+        let (xi, vi) = (position[i], velocity[i]);
+        let dx0 = sub(row.reference[j], row.reference[i]);
+        let weighted = scale(-volume[j] * bond * row.dw_over_r[k], dx0);
         let (xj, vj) = (position[j], velocity[j]);
         // u_j - u_i = (x_j - x_i) - X_ij
         let du = [xj[0] - xi[0] - dx0[0], xj[1] - xi[1] - dx0[1], xj[2] - xi[2] - dx0[2]];
         let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-        for k in 0..3 {
-            for l in 0..3 {
-                du_g[k][l] += du[k] * weighted[l];
-                dv_g[k][l] += dv[k] * weighted[l];
+        for a in 0..3 {
+            for (b, &w) in weighted.iter().enumerate() {
+                self.du_g[a][b] += du[a] * w;
+                self.dv_g[a][b] += dv[a] * w;
             }
         }
     }
-    (Mat3::IDENTITY + Mat3(du_g).matmul(shape_inverse), Mat3(dv_g).matmul(shape_inverse))
+
+    /// F and Ḟ: the sums times the shape inverse B_i, F with the identity added.
+    pub fn deformation_gradient(&self, shape_inverse: &Mat3) -> (Mat3, Mat3) {
+        (Mat3::IDENTITY + Mat3(self.du_g).matmul(shape_inverse), Mat3(self.dv_g).matmul(shape_inverse))
+    }
 }
 
 /// The state a particle carries from step to step.

@@ -1,4 +1,5 @@
-//! Pass 2's pairs in vector lanes. Each particle of a lattice body sits at a site; the lattice is
+//! The pairs of both passes in vector lanes: pass 2's forces here, pass 1's sums of F and its rate in
+//! `gradient`. Each particle of a lattice body sits at a site; the lattice is
 //! cut into LANES slabs across its longest axis, and tile t holds the particles at the same place t
 //! of every slab, one lane each. Tiles number a slab's sites as a box, so a geometric offset is one
 //! tile difference d everywhere: the pairs of a tile's lanes at one offset all
@@ -13,9 +14,14 @@
 //! of the machine.
 
 use super::forces::{ForceInputs, PairForce, ParticleForce, Separation, for_each_window, pair_force};
+use super::kinematics::GradientSums;
 use super::reference::ReferencePairs;
 use super::tensor::Vec3;
 use rayon::prelude::*;
+
+mod gradient;
+
+use gradient::MotionState;
 
 /// Lanes of a tile: four f64 fill an AVX2 register.
 pub const LANES: usize = 4;
@@ -79,6 +85,17 @@ pub struct PairTiles {
     cross_force: Vec<PairForce>,
     state: Vec<TileState>,
     sums: Vec<TileSums>,
+    /// Pass 1's reads of each tile (`gradient`), and its sums.
+    motion: Vec<MotionState>,
+    gradient: Vec<GradientSums>,
+    /// Each tile's pair weights for pass 1, both halves of its rows (`gradient`), and whether its
+    /// bonds changed since they were computed.
+    weight: Vec<Lane>,
+    weights_stale: Vec<bool>,
+    /// Per particle, the row positions of its partners in other lanes (both halves of the row):
+    /// particle i's at `cross_row[cross_start[i]..cross_start[i + 1]]`.
+    cross_start: Vec<u32>,
+    cross_row: Vec<u32>,
     /// Tiles per block of the deterministic scatter, and how many blocks beyond its own a block's
     /// pairs reach.
     block: usize,
@@ -184,6 +201,14 @@ impl PairTiles {
                 slots[at].hourglass_weight[l] = row.hourglass_weight[k];
             }
         }
+        let mut cross_start = vec![0u32];
+        let mut cross_row = Vec::new();
+        for i in 0..n {
+            let row = pairs.of(i);
+            cross_row
+                .extend((0..row.len() as u32).filter(|&k| lane_pair(i, row.partner[k as usize] as usize).is_none()));
+            cross_start.push(u32::try_from(cross_row.len()).ok()?);
+        }
         let mut state = vec![TileState::default(); run];
         for (tile, at) in state.iter_mut().zip(&particle_at) {
             for (l, &i) in at.iter().enumerate().filter(|(_, i)| **i != NO_PAIR) {
@@ -193,6 +218,7 @@ impl PairTiles {
                 tile.mass[l] = mass[i];
             }
         }
+        let motion = gradient::motion_states(&particle_at, x, volume);
         let span = *offset.last().expect("at least one slot");
         let block = span.div_ceil(4).max(256);
         Some(PairTiles {
@@ -207,6 +233,12 @@ impl PairTiles {
             cross,
             state,
             sums: vec![[[0.0; LANES]; 9]; run],
+            gradient: vec![GradientSums::default(); LANES * run],
+            weight: vec![[0.0; LANES]; 2 * slot_count * run],
+            weights_stale: vec![true; run],
+            motion,
+            cross_start,
+            cross_row,
             block,
             reach: span.div_ceil(block),
         })
@@ -229,8 +261,8 @@ impl PairTiles {
         input: &ForceInputs,
         out: &mut [ParticleForce],
     ) {
-        self.gather(bonds, stale_rows, input);
-        stale_rows.fill(false);
+        self.gather_bonds(bonds, stale_rows);
+        self.gather(input);
         let c = input.constants;
         match (c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0, c.hourglass_alpha > 0.0) {
             // SAFETY: the flag is what `avx2_available()` found on this CPU.
@@ -298,34 +330,43 @@ impl PairTiles {
         }
     }
 
-    /// This step's particle state, and the bond weights of the stale rows, into the tiles.
-    fn gather(&mut self, bonds: &[Vec<f64>], stale_rows: &[bool], input: &ForceInputs) {
+    /// The bond weights of the stale rows into the tiles; the flags cleared.
+    fn gather_bonds(&mut self, bonds: &[Vec<f64>], stale_rows: &mut [bool]) {
         let slot_count = self.offset.len();
         let (particle_at, bond_at) = (&self.particle_at, &self.bond_at);
-        (&mut self.state, self.bond.par_chunks_mut(slot_count)).into_par_iter().enumerate().for_each(
-            |(t, (tile, weights))| {
+        (self.bond.par_chunks_mut(slot_count), &mut self.weights_stale).into_par_iter().enumerate().for_each(
+            |(t, (weights, weights_stale))| {
+                if !particle_at[t].iter().any(|&i| i != NO_PAIR && stale_rows[i as usize]) {
+                    return;
+                }
+                *weights_stale = true;
                 let bond_at = &bond_at[t * slot_count..(t + 1) * slot_count];
-                let stale = particle_at[t].iter().any(|&i| i != NO_PAIR && stale_rows[i as usize]);
                 for (l, &i) in particle_at[t].iter().enumerate() {
-                    if i == NO_PAIR {
-                        weights.iter_mut().for_each(|w| w[l] = 0.0);
-                        continue;
-                    }
-                    let i = i as usize;
-                    set3(&mut tile.position, l, input.position[i]);
-                    set3(&mut tile.velocity, l, input.velocity[i]);
-                    set9(&mut tile.deformation_gradient, l, &input.deformation_gradient[i].0);
-                    set9(&mut tile.pk1_corrected, l, &input.pk1_corrected[i].0);
-                    if !stale {
-                        continue;
-                    }
-                    let row = &bonds[i];
+                    let row = (i != NO_PAIR).then(|| &bonds[i as usize]);
                     for (w, at) in weights.iter_mut().zip(bond_at) {
-                        w[l] = if at[l] == NO_PAIR { 0.0 } else { row[at[l] as usize] };
+                        w[l] = match row {
+                            Some(row) if at[l] != NO_PAIR => row[at[l] as usize],
+                            _ => 0.0,
+                        };
                     }
                 }
             },
         );
+        stale_rows.fill(false);
+    }
+
+    /// This step's particle state into the tiles, for pass 2.
+    fn gather(&mut self, input: &ForceInputs) {
+        let particle_at = &self.particle_at;
+        self.state.par_iter_mut().enumerate().for_each(|(t, tile)| {
+            for (l, &i) in particle_at[t].iter().enumerate().filter(|(_, i)| **i != NO_PAIR) {
+                let i = i as usize;
+                set3(&mut tile.position, l, input.position[i]);
+                set3(&mut tile.velocity, l, input.velocity[i]);
+                set9(&mut tile.deformation_gradient, l, &input.deformation_gradient[i].0);
+                set9(&mut tile.pk1_corrected, l, &input.pk1_corrected[i].0);
+            }
+        });
     }
 }
 
@@ -629,7 +670,8 @@ mod tests {
         }
     }
 
-    /// The AVX2 build of the lanes and the plain one give the same bits.
+    /// The AVX2 build of the lanes and the plain one give the same bits, pass 2's forces and pass 1's
+    /// sums.
     #[test]
     fn the_vector_width_does_not_change_a_bit() {
         if !avx2_available() {
@@ -640,15 +682,105 @@ mod tests {
         let input = case.input();
         let mut tiles = case.tiles().expect("a lattice takes the lanes");
         let n = case.mass.len();
-        let (mut wide, mut narrow) = (vec![ParticleForce::default(); n], vec![ParticleForce::default(); n]);
-        tiles.gather(&case.bonds, &vec![true; n], &input);
-        // SAFETY: AVX2 was found above.
-        unsafe {
-            tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut wide, true);
-            tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut narrow, false);
+        tiles.gather_bonds(&case.bonds, &mut vec![true; n]);
+        tiles.gather(&input);
+        tiles.gather_motion(&case.position, &case.velocity);
+        tiles.refresh_weights();
+        let run = |tiles: &mut PairTiles, avx2: bool| {
+            let mut forces = vec![ParticleForce::default(); n];
+            // SAFETY: AVX2 was found above.
+            unsafe {
+                tiles.forces::<true, true>(&case.pairs, &case.bonds, &input, &mut forces, avx2);
+                tiles.tile_gradients(avx2);
+            }
+            let forces = forces.iter().flat_map(|f| components(f).map(f64::to_bits));
+            let sums = tiles.gradient.iter().flat_map(|g| gradient_components(g).map(f64::to_bits));
+            forces.chain(sums).collect::<Vec<_>>()
+        };
+        let plain = run(&mut tiles, false);
+        assert!(run(&mut tiles, true) == plain);
+    }
+
+    /// Particle i's pair sums over its row, and the sum of the terms' magnitudes.
+    fn row_gradient_sums(case: &Case, i: usize) -> (GradientSums, [f64; 18]) {
+        let row = case.pairs.of(i);
+        let (mut sums, mut magnitude) = (GradientSums::default(), [0.0; 18]);
+        for (k, &bond) in case.bonds[i].iter().enumerate() {
+            let mut term = GradientSums::default();
+            term.add_pair(row, k, bond, &case.volume, &case.position, &case.velocity);
+            for (m, t) in magnitude.iter_mut().zip(gradient_components(&term)) {
+                *m += t.abs();
+            }
+            sums.add_pair(row, k, bond, &case.volume, &case.position, &case.velocity);
         }
-        let bits = |f: &[ParticleForce]| f.iter().flat_map(|f| components(f).map(f64::to_bits)).collect::<Vec<_>>();
-        assert_eq!(bits(&wide), bits(&narrow));
+        (sums, magnitude)
+    }
+
+    fn gradient_components(g: &GradientSums) -> [f64; 18] {
+        std::array::from_fn(|q| [g.du_g, g.dv_g][q / 9][q % 9 / 3][q % 3])
+    }
+
+    /// The lanes' pass-1 sums are the rows' terms summed in another order, on a regular and on a
+    /// jittered lattice (where more pairs cross the lanes). Reordering a sum of n terms moves it by at
+    /// most gamma_{n-1} sum |t| (Higham, Accuracy and Stability, §4.2), each of the two orders by
+    /// that much, and the terms themselves are the same bits.
+    #[test]
+    fn the_lanes_give_the_gradient_sums_of_the_rows() {
+        for jitter in [0.0, 0.1] {
+            let case = case(jitter);
+            let mut tiles = case.tiles().expect("a lattice takes the lanes");
+            let n = case.mass.len();
+            tiles.sum_gradients(&case.bonds, &mut vec![true; n], &case.position, &case.velocity);
+            for i in 0..n {
+                let row = case.pairs.of(i);
+                let lanes = tiles.gradient_sums_of(row, &case.bonds[i], &case.volume, &case.position, &case.velocity);
+                let (rows, magnitude) = row_gradient_sums(&case, i);
+                let u = f64::EPSILON / 2.0;
+                let gamma = (row.len() - 1) as f64 * u / (1.0 - (row.len() - 1) as f64 * u);
+                for (q, (a, b)) in gradient_components(&lanes).into_iter().zip(gradient_components(&rows)).enumerate() {
+                    assert!(
+                        (a - b).abs() <= 2.0 * gamma * magnitude[q],
+                        "jitter {jitter}, particle {i}, component {q}: {a:e} against {b:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The bond weights the sums use follow the rows: after a bond breaks and its rows are flagged,
+    /// the lanes give the rows' sums again, and without the flag they keep the old weights.
+    #[test]
+    fn the_sums_follow_the_bonds_of_the_stale_rows() {
+        let mut case = case(0.0);
+        let mut tiles = case.tiles().expect("a lattice takes the lanes");
+        let n = case.mass.len();
+        tiles.sum_gradients(&case.bonds, &mut vec![true; n], &case.position, &case.velocity);
+        let i = n / 2;
+        let k = case.bonds[i].iter().position(|&b| b > 0.0).expect("an intact bond");
+        let j = case.pairs.of(i).partner[k] as usize;
+        let kj = case.pairs.of(j).find(i).expect("the pair lists are symmetric");
+        case.bonds[i][k] = 0.0;
+        case.bonds[j][kj] = 0.0;
+        let of = |tiles: &PairTiles, p: usize| {
+            tiles.gradient_sums_of(case.pairs.of(p), &case.bonds[p], &case.volume, &case.position, &case.velocity)
+        };
+        let mut stale = vec![false; n];
+        tiles.sum_gradients(&case.bonds, &mut stale, &case.position, &case.velocity);
+        let unflagged = [of(&tiles, i), of(&tiles, j)];
+        (stale[i], stale[j]) = (true, true);
+        tiles.sum_gradients(&case.bonds, &mut stale, &case.position, &case.velocity);
+        assert!(!stale[i] && !stale[j], "the flags are cleared");
+        for (p, old) in [i, j].into_iter().zip(unflagged) {
+            let (rows, magnitude) = row_gradient_sums(&case, p);
+            let new = gradient_components(&of(&tiles, p));
+            let gamma = 60.0 * f64::EPSILON; // 2 gamma_{n-1} for n <= 60, with room
+            for q in 0..18 {
+                assert!((new[q] - gradient_components(&rows)[q]).abs() <= gamma * magnitude[q]);
+            }
+            // The pair is in the lanes (i and j share a lane on this regular lattice), so the stale
+            // weights it kept were visible.
+            assert_ne!(gradient_components(&old), new, "particle {p}");
+        }
     }
 
     /// A jittered packing still finds its sites; one whose particles share sites, or too few particles
