@@ -145,8 +145,9 @@ pub fn intact_bonds(pairs: &ReferencePairs) -> Vec<Vec<f64>> {
 
 /// K_i = -Σ_j s_ij V_j X_ij ⊗ g_ij, s_ij the bond weight: the moment matrix whose inverse corrects the kernel gradient so that
 /// the deformation gradient is exact for affine motion whatever the volumes V_j (and whatever
-/// rounding the stored g_ij carries, since F uses the same g_ij). Accumulated in the same order and
-/// form as `kinematics::deformation_gradient`.
+/// rounding the stored g_ij carries, since F uses the same g_ij). Accumulated in the same form as
+/// `kinematics::GradientSums` (and in the same order as its rows; the lanes of `tiles` sum in
+/// another).
 pub fn shape_matrix(row: PairRow, bonds: &[f64], volume: &[f64]) -> Mat3 {
     let mut k = [[0.0; 3]; 3];
     for (p, &bond) in bonds.iter().enumerate() {

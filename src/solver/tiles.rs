@@ -11,7 +11,7 @@
 //! pair give the same force with the sign flipped, bit for bit); only the order in which a particle's
 //! pair forces are summed differs from the row-by-row scatter. That order is fixed by the body alone
 //! (tile blocks, then the cross pairs in row order), whatever the thread count or the vector width
-//! of the machine.
+//! of the machine. Pass 1's order is given in `gradient`.
 
 use super::forces::{ForceInputs, PairForce, ParticleForce, Separation, for_each_window, pair_force};
 use super::kinematics::GradientSums;
@@ -85,8 +85,9 @@ pub struct PairTiles {
     cross_force: Vec<PairForce>,
     state: Vec<TileState>,
     sums: Vec<TileSums>,
-    /// Pass 1's reads of each tile (`gradient`), and its sums.
+    /// Pass 1's reads of each tile (`gradient`).
     motion: Vec<MotionState>,
+    /// Pass 1's sums, lane-major: lane l of tile t at l * run + t.
     gradient: Vec<GradientSums>,
     /// Each tile's pair weights for pass 1, both halves of its rows (`gradient`), and whether its
     /// bonds changed since they were computed.
@@ -251,8 +252,8 @@ impl PairTiles {
     }
 
     /// Overwrites `out` with the pair forces on every particle, as `forces::pair_forces` does.
-    /// `stale_rows` flags the particles whose bond rows changed since the last call (all at the
-    /// first); their tiles' bond weights are gathered again, and the flags cleared.
+    /// `stale_rows` flags the particles whose bond rows changed since the last call of either pass
+    /// (all at the first); their tiles' bond weights are gathered again, and the flags cleared.
     pub fn pair_forces(
         &mut self,
         pairs: &ReferencePairs,
@@ -330,7 +331,8 @@ impl PairTiles {
         }
     }
 
-    /// The bond weights of the stale rows into the tiles; the flags cleared.
+    /// The bond weights of every tile that holds a stale row, all its lanes, into the tiles, and
+    /// those tiles marked for pass 1's weights; the flags cleared.
     fn gather_bonds(&mut self, bonds: &[Vec<f64>], stale_rows: &mut [bool]) {
         let slot_count = self.offset.len();
         let (particle_at, bond_at) = (&self.particle_at, &self.bond_at);

@@ -83,6 +83,13 @@ fn golden_hash_of_a_small_run() {
     assert_eq!(small_run(2), 13729067487272727093, "re-mint only on purpose");
 }
 
+/// The same for a body that takes the lanes of `solver::tiles` in both passes (the small run's is
+/// too small for them), so that a change to their summation order shows.
+#[test]
+fn golden_hash_of_a_run_in_the_lanes() {
+    assert_eq!(block_run([0.03, 0.03], 20, 2), 8329509516954963099, "re-mint only on purpose");
+}
+
 /// The paper target at 10 mm for 100 us: concrete, damage, bond breaking, particle deletion and the
 /// contact of loose particles, the code paths the elastic run above does not reach.
 fn impact_run(threads: usize) -> (u64, usize) {

@@ -166,13 +166,16 @@ impl GradientJob<'_> {
             let weights = &self.weight[2 * t * slot_count..2 * (t + 1) * slot_count];
             let (below, above) = weights.split_at(slot_count);
             let mut acc = [[0.0; LANES]; 18];
+            // A slot whose partner tile lies beyond the run has all its weights 0 (`refresh_weights`).
             for (w, &d) in below.iter().zip(self.offset.iter().rev()) {
                 if *w != [0.0; LANES] {
+                    debug_assert!(d <= t);
                     add_lanes(&mut acc, own, &self.motion[t - d], w);
                 }
             }
             for (w, &d) in above.iter().zip(self.offset) {
                 if *w != [0.0; LANES] {
+                    debug_assert!(t + d < self.motion.len());
                     add_lanes(&mut acc, own, &self.motion[t + d], w);
                 }
             }
@@ -191,8 +194,10 @@ impl GradientJob<'_> {
 
 /// One slot's pairs into the lanes' sums: in lane l the operations of `GradientSums::add_pair` for
 /// the pair of particle `own` l and its partner `other` l, whose weight -V_j s_ij W'/R is `weight`
-/// (`refresh_weights`). A lane without a pair has weight +-0 and adds +-0, which leaves a sum as it was (a sum that starts at +0 is never -0). A change to one
-/// of the two must go into both; `the_lanes_give_the_gradient_sums_of_the_rows` compares them.
+/// (`refresh_weights`). A lane without a pair has weight +-0 and, for a finite state, adds +-0, which
+/// leaves a sum as it was (a sum that starts at +0 is never -0); a non-finite state aborts the step
+/// either way. A change to one of the two must go into both;
+/// `the_lanes_give_the_gradient_sums_of_the_rows` compares them.
 #[inline(always)]
 fn add_lanes(acc: &mut TileGradient, own: &MotionState, other: &MotionState, weight: &Lane) {
     let (mut dx0, mut weighted, mut du, mut dv) =
