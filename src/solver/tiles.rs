@@ -722,10 +722,25 @@ mod tests {
         std::array::from_fn(|q| [g.du_g, g.dv_g][q / 9][q % 9 / 3][q % 3])
     }
 
-    /// The lanes' pass-1 sums are the rows' terms summed in another order, on a regular and on a
-    /// jittered lattice (where more pairs cross the lanes). Reordering a sum of n terms moves it by at
-    /// most gamma_{n-1} sum |t| (Higham, Accuracy and Stability, §4.2), each of the two orders by
-    /// that much, and the terms themselves are the same bits.
+    /// Asserts that the lanes' sums of particle i are its row's terms summed in another order.
+    /// Reordering a sum of n terms moves it by at most gamma_{n-1} sum |t| (Higham, Accuracy and
+    /// Stability, §4.2), each of the two orders by that much, and the terms themselves are the same
+    /// bits.
+    fn assert_reordered(case: &Case, i: usize, lanes: &GradientSums, context: &str) {
+        let (rows, magnitude) = row_gradient_sums(case, i);
+        let n = case.pairs.of(i).len() as f64;
+        let u = f64::EPSILON / 2.0;
+        let gamma = (n - 1.0) * u / (1.0 - (n - 1.0) * u);
+        for (q, (a, b)) in gradient_components(lanes).into_iter().zip(gradient_components(&rows)).enumerate() {
+            assert!(
+                (a - b).abs() <= 2.0 * gamma * magnitude[q],
+                "{context}, particle {i}, component {q}: {a:e} against {b:e}"
+            );
+        }
+    }
+
+    /// The lanes' pass-1 sums are the rows' terms summed in another order (`assert_reordered`), on a
+    /// regular and on a jittered lattice (where more pairs cross the lanes).
     #[test]
     fn the_lanes_give_the_gradient_sums_of_the_rows() {
         for jitter in [0.0, 0.1] {
@@ -736,15 +751,7 @@ mod tests {
             for i in 0..n {
                 let row = case.pairs.of(i);
                 let lanes = tiles.gradient_sums_of(row, &case.bonds[i], &case.volume, &case.position, &case.velocity);
-                let (rows, magnitude) = row_gradient_sums(&case, i);
-                let u = f64::EPSILON / 2.0;
-                let gamma = (row.len() - 1) as f64 * u / (1.0 - (row.len() - 1) as f64 * u);
-                for (q, (a, b)) in gradient_components(&lanes).into_iter().zip(gradient_components(&rows)).enumerate() {
-                    assert!(
-                        (a - b).abs() <= 2.0 * gamma * magnitude[q],
-                        "jitter {jitter}, particle {i}, component {q}: {a:e} against {b:e}"
-                    );
-                }
+                assert_reordered(&case, i, &lanes, &format!("jitter {jitter}"));
             }
         }
     }
@@ -773,15 +780,11 @@ mod tests {
         tiles.sum_gradients(&case.bonds, &mut stale, &case.position, &case.velocity);
         assert!(!stale[i] && !stale[j], "the flags are cleared");
         for (p, old) in [i, j].into_iter().zip(unflagged) {
-            let (rows, magnitude) = row_gradient_sums(&case, p);
-            let new = gradient_components(&of(&tiles, p));
-            let gamma = 60.0 * f64::EPSILON; // 2 gamma_{n-1} for n <= 60, with room
-            for q in 0..18 {
-                assert!((new[q] - gradient_components(&rows)[q]).abs() <= gamma * magnitude[q]);
-            }
+            let new = of(&tiles, p);
+            assert_reordered(&case, p, &new, "after the flags");
             // The pair is in the lanes (i and j share a lane on this regular lattice), so the stale
             // weights it kept were visible.
-            assert_ne!(gradient_components(&old), new, "particle {p}");
+            assert_ne!(gradient_components(&old), gradient_components(&new), "particle {p}");
         }
     }
 
