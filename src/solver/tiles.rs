@@ -13,7 +13,7 @@
 //! (tile blocks, then the cross pairs in row order), whatever the thread count or the vector width
 //! of the machine. Pass 1's order is given in `gradient`.
 
-use super::forces::{ForceInputs, PairForce, ParticleForce, Separation, for_each_window, pair_force};
+use super::forces::{ForceConstants, ForceInputs, PairForce, ParticleForce, Separation, for_each_window, pair_force};
 use super::kinematics::GradientSums;
 use super::reference::ReferencePairs;
 use super::tensor::Vec3;
@@ -286,10 +286,11 @@ impl PairTiles {
     ) {
         let (run, slot_count) = (self.run, self.offset.len());
         let (offset, slots, bond, state) = (&self.offset, &self.slots, &self.bond, &self.state);
+        let constants = &LaneConstants::of(&input.constants);
         self.sums.fill([[0.0; LANES]; 9]);
         for_each_window(&mut self.sums, self.block, self.reach, |start, window| {
             let tiles = start..(start + self.block).min(run);
-            let job = TileJob { offset, slots, bond, state, slot_count, input, start };
+            let job = TileJob { offset, slots, bond, state, slot_count, constants, start };
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `avx2` is true only where `avx2_available()` found AVX2 (the caller's contract).
@@ -384,6 +385,13 @@ fn set9(field: &mut [Lane; 9], l: usize, m: &[[f64; 3]; 3]) {
     }
 }
 
+/// Whether every lane is +-0: one test of the bits or-ed together, the sign shifted out. Compared
+/// lane by lane, the compiler built the weights' vector again from the four scalars it had compared.
+#[inline(always)]
+fn all_zero(lane: &Lane) -> bool {
+    lane.iter().fold(0, |bits, x| bits | x.to_bits()) << 1 == 0
+}
+
 #[cfg(target_arch = "x86_64")]
 fn avx2_available() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
@@ -401,7 +409,7 @@ struct TileJob<'a> {
     bond: &'a [Lane],
     state: &'a [TileState],
     slot_count: usize,
-    input: &'a ForceInputs<'a>,
+    constants: &'a LaneConstants,
     /// The first tile of the window the block writes.
     start: usize,
 }
@@ -436,24 +444,55 @@ impl TileJob<'_> {
                 if t + d >= run {
                     break; // offsets ascend: no lane has a pair in this slot or beyond
                 }
-                if *bond == [0.0; LANES] {
+                if all_zero(bond) {
                     continue;
                 }
-                let f = lane_forces::<VISCOSITY, HOURGLASS>(ti, &self.state[t + d], slot, bond, self.input);
+                let f = lane_forces::<VISCOSITY, HOURGLASS>(ti, &self.state[t + d], slot, bond, self.constants);
                 let theirs = &mut window[t + d - self.start];
                 // A lane without a pair adds +0.0 to its own sum and takes +0.0 from its partner's,
                 // which leaves both as they were: a sum that starts at +0.0 is never -0.0. Taking f
-                // away is adding -f, as the scatter does.
-                let live = bond.map(|b| b != 0.0);
+                // away is adding -f, as the scatter does. The +0.0 is f's bits and-ed with a zero
+                // mask, one vector and a component, where a select compiled to three blends.
+                let live = bond.map(|b| if b != 0.0 { u64::MAX } else { 0 });
                 for q in 0..9 {
                     for l in 0..LANES {
-                        let f = if live[l] { f[q][l] } else { 0.0 };
+                        let f = f64::from_bits(f[q][l].to_bits() & live[l]);
                         own[q][l] += f;
                         theirs[q][l] -= f;
                     }
                 }
             }
             window[t - self.start] = own;
+        }
+    }
+}
+
+/// The constants of `forces::pair_force`'s products, formed once a pass as it forms them (so with
+/// the same bits): in the kernel they were formed again for every slot of every tile, since it reads
+/// the constants through a reference.
+struct LaneConstants {
+    support: f64,
+    /// 0.1 H and 0.01 H, the softenings of 1 / r.
+    soft: f64,
+    direction: f64,
+    /// q1 c0, the viscosity's linear coefficient, and q2.
+    linear_viscosity: f64,
+    viscosity_q2: f64,
+    density: f64,
+    /// -alpha E, the hourglass stiffness.
+    hourglass_stiffness: f64,
+}
+
+impl LaneConstants {
+    fn of(c: &ForceConstants) -> LaneConstants {
+        LaneConstants {
+            support: c.support,
+            soft: 0.1 * c.support,
+            direction: 0.01 * c.support,
+            linear_viscosity: c.viscosity_q1 * c.wave_speed,
+            viscosity_q2: c.viscosity_q2,
+            density: c.density,
+            hourglass_stiffness: -c.hourglass_alpha * c.youngs_modulus,
         }
     }
 }
@@ -468,15 +507,14 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
     tj: &TileState,
     slot: &SlotPairs,
     bond: &Lane,
-    input: &ForceInputs,
+    c: &LaneConstants,
 ) -> TileSums {
-    let c = &input.constants;
     let h = c.support;
     let mut out = [[0.0; LANES]; 9];
     for l in 0..LANES {
         let dx = [0, 1, 2].map(|a| tj.position[a][l] - ti.position[a][l]);
         let r = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
-        let (inv_soft, inv_direction) = (1.0 / (r + 0.1 * h), 1.0 / (r + 0.01 * h));
+        let (inv_soft, inv_direction) = (1.0 / (r + c.soft), 1.0 / (r + c.direction));
         let dx0 = [0, 1, 2].map(|a| tj.reference[a][l] - ti.reference[a][l]);
         let (bond, dw_over_r) = (bond[l], slot.dw_over_r[l]);
         let vol_ij = ti.volume[l] * tj.volume[l] * bond;
@@ -496,7 +534,7 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
         if VISCOSITY {
             let dv = [0, 1, 2].map(|a| tj.velocity[a][l] - ti.velocity[a][l]);
             let mu = h * (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft * inv_soft;
-            let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
+            let pressure = -(c.linear_viscosity + c.viscosity_q2 * mu.abs()) * mu / c.density;
             let magnitude = bond * (ti.mass[l] * tj.mass[l]) * pressure * dw_over_r * slot.r0[l] * inv_direction;
             viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
         }
@@ -521,13 +559,7 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
             } else {
                 x
             };
-            let magnitude = -c.hourglass_alpha
-                * c.youngs_modulus
-                * vol_ij
-                * slot.hourglass_weight[l]
-                * 0.5
-                * projected
-                * inv_direction;
+            let magnitude = c.hourglass_stiffness * vol_ij * slot.hourglass_weight[l] * 0.5 * projected * inv_direction;
             hourglass = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
         }
         for a in 0..3 {

@@ -8,7 +8,7 @@
 //! The sums are kept lane-major, one run of tiles per slab, so that pass 1 reads them in the order of
 //! its particles.
 
-use super::{LANES, Lane, NO_PAIR, PairTiles, avx2_available, set3};
+use super::{LANES, Lane, NO_PAIR, PairTiles, all_zero, avx2_available, set3};
 use crate::solver::kinematics::GradientSums;
 use crate::solver::reference::PairRow;
 use crate::solver::tensor::Vec3;
@@ -168,13 +168,13 @@ impl GradientJob<'_> {
             let mut acc = [[0.0; LANES]; 18];
             // A slot whose partner tile lies beyond the run has all its weights 0 (`refresh_weights`).
             for (w, &d) in below.iter().zip(self.offset.iter().rev()) {
-                if *w != [0.0; LANES] {
+                if !all_zero(w) {
                     debug_assert!(d <= t);
                     add_lanes(&mut acc, own, &self.motion[t - d], w);
                 }
             }
             for (w, &d) in above.iter().zip(self.offset) {
-                if *w != [0.0; LANES] {
+                if !all_zero(w) {
                     debug_assert!(t + d < self.motion.len());
                     add_lanes(&mut acc, own, &self.motion[t + d], w);
                 }
@@ -200,23 +200,32 @@ impl GradientJob<'_> {
 /// `the_lanes_give_the_gradient_sums_of_the_rows` compares them.
 #[inline(always)]
 fn add_lanes(acc: &mut TileGradient, own: &MotionState, other: &MotionState, weight: &Lane) {
-    let (mut dx0, mut weighted, mut du, mut dv) =
-        ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0.0; LANES]; 3]);
-    for a in 0..3 {
-        for l in 0..LANES {
-            dx0[a][l] = other.reference[a][l] - own.reference[a][l];
-            weighted[a][l] = weight[l] * dx0[a][l];
-            // u_j - u_i = (x_j - x_i) - X_ij
-            du[a][l] = other.position[a][l] - own.position[a][l] - dx0[a][l];
-            dv[a][l] = other.velocity[a][l] - own.velocity[a][l];
-        }
-    }
+    let w = *weight;
+    let dx0: [Lane; 3] = std::array::from_fn(|a| minus(other.reference[a], own.reference[a]));
+    let weighted = dx0.map(|x| times(w, x));
+    // u_j - u_i = (x_j - x_i) - X_ij
+    let du: [Lane; 3] = std::array::from_fn(|a| minus(minus(other.position[a], own.position[a]), dx0[a]));
+    let dv: [Lane; 3] = std::array::from_fn(|a| minus(other.velocity[a], own.velocity[a]));
     for k in 0..3 {
         for m in 0..3 {
-            for l in 0..LANES {
-                acc[3 * k + m][l] += du[k][l] * weighted[m][l];
-                acc[9 + 3 * k + m][l] += dv[k][l] * weighted[m][l];
-            }
+            acc[3 * k + m] = plus(acc[3 * k + m], times(du[k], weighted[m]));
+            acc[9 + 3 * k + m] = plus(acc[9 + 3 * k + m], times(dv[k], weighted[m]));
         }
     }
+}
+
+/// Lane by lane a - b, a * b and a + b: whole-vector operations, which the compiler keeps as such.
+#[inline(always)]
+fn minus(a: Lane, b: Lane) -> Lane {
+    std::array::from_fn(|l| a[l] - b[l])
+}
+
+#[inline(always)]
+fn times(a: Lane, b: Lane) -> Lane {
+    std::array::from_fn(|l| a[l] * b[l])
+}
+
+#[inline(always)]
+fn plus(a: Lane, b: Lane) -> Lane {
+    std::array::from_fn(|l| a[l] + b[l])
 }
