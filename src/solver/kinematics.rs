@@ -18,8 +18,10 @@ pub fn deformation_gradient(
     shape_inverse: &Mat3,
 ) -> (Mat3, Mat3) {
     let mut sums = GradientSums::default();
-    for (k, &bond) in bonds.iter().enumerate() {
-        sums.add_pair(row, k, bond, volume, position, velocity);
+    let own = PairEnd::of(row.i, row.reference, position, velocity);
+    for ((&j, &dw_over_r), &bond) in row.partner.iter().zip(row.dw_over_r).zip(bonds) {
+        let j = j as usize;
+        sums.add_term(&own, &PairEnd::of(j, row.reference, position, velocity), -volume[j] * bond * dw_over_r);
     }
     sums.deformation_gradient(shape_inverse)
 }
@@ -33,8 +35,7 @@ pub struct GradientSums {
 }
 
 impl GradientSums {
-    /// Adds the row's k-th pair with bond weight `bond`; written out so that the loop compiles to
-    /// straight multiply-adds. The lanes of `tiles` do the same operations.
+    /// Adds the row's k-th pair with bond weight `bond`.
     #[inline(always)]
     pub fn add_pair(
         &mut self,
@@ -45,11 +46,19 @@ impl GradientSums {
         position: &[Vec3],
         velocity: &[Vec3],
     ) {
-        let (i, j) = (row.i, row.partner[k] as usize);
-        let (xi, vi) = (position[i], velocity[i]);
-        let dx0 = sub(row.reference[j], row.reference[i]);
-        let weighted = scale(-volume[j] * bond * row.dw_over_r[k], dx0);
-        let (xj, vj) = (position[j], velocity[j]);
+        let j = row.partner[k] as usize;
+        let (own, other) =
+            (PairEnd::of(row.i, row.reference, position, velocity), PairEnd::of(j, row.reference, position, velocity));
+        self.add_term(&own, &other, -volume[j] * bond * row.dw_over_r[k]);
+    }
+
+    /// Adds the pair of `own` and `other` with weight -V_j s_ij W'/R; written out so that the loop
+    /// compiles to straight multiply-adds. The lanes of `tiles` do the same operations.
+    #[inline(always)]
+    fn add_term(&mut self, own: &PairEnd, other: &PairEnd, weight: f64) {
+        let dx0 = sub(other.reference, own.reference);
+        let weighted = scale(weight, dx0);
+        let (xi, vi, xj, vj) = (own.position, own.velocity, other.position, other.velocity);
         // u_j - u_i = (x_j - x_i) - X_ij
         let du = [xj[0] - xi[0] - dx0[0], xj[1] - xi[1] - dx0[1], xj[2] - xi[2] - dx0[2]];
         let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
@@ -64,6 +73,20 @@ impl GradientSums {
     /// F and Ḟ: the sums times the shape inverse B_i, F with the identity added.
     pub fn deformation_gradient(&self, shape_inverse: &Mat3) -> (Mat3, Mat3) {
         (Mat3::IDENTITY + Mat3(self.du_g).matmul(shape_inverse), Mat3(self.dv_g).matmul(shape_inverse))
+    }
+}
+
+/// What a pair's term reads of one of its particles. The row loop reads its own particle's once.
+struct PairEnd {
+    reference: Vec3,
+    position: Vec3,
+    velocity: Vec3,
+}
+
+impl PairEnd {
+    #[inline(always)]
+    fn of(i: usize, reference: &[Vec3], position: &[Vec3], velocity: &[Vec3]) -> PairEnd {
+        PairEnd { reference: reference[i], position: position[i], velocity: velocity[i] }
     }
 }
 
