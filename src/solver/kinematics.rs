@@ -17,6 +17,7 @@ pub fn deformation_gradient(
     velocity: &[Vec3],
     shape_inverse: &Mat3,
 ) -> (Mat3, Mat3) {
+    debug_assert_eq!(bonds.len(), row.partner.len(), "one bond weight a pair");
     let mut sums = GradientSums::default();
     let own = PairEnd::of(row.i, row.reference, position, velocity);
     for ((&j, &dw_over_r), &bond) in row.partner.iter().zip(row.dw_over_r).zip(bonds) {

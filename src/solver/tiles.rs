@@ -385,8 +385,9 @@ fn set9(field: &mut [Lane; 9], l: usize, m: &[[f64; 3]; 3]) {
     }
 }
 
-/// Whether every lane is +-0: one test of the bits or-ed together, the sign shifted out. Compared
-/// lane by lane, the compiler built the weights' vector again from the four scalars it had compared.
+/// Whether every lane is +-0 (as `lane == [0.0; LANES]`, NaN included): one test of the bits or-ed
+/// together, the sign shifted out. Compared lane by lane, the compiler loaded the four values as
+/// scalars and then built the vector of them again from those.
 #[inline(always)]
 fn all_zero(lane: &Lane) -> bool {
     lane.iter().fold(0, |bits, x| bits | x.to_bits()) << 1 == 0
@@ -452,7 +453,7 @@ impl TileJob<'_> {
                 // A lane without a pair adds +0.0 to its own sum and takes +0.0 from its partner's,
                 // which leaves both as they were: a sum that starts at +0.0 is never -0.0. Taking f
                 // away is adding -f, as the scatter does. The +0.0 is f's bits and-ed with a zero
-                // mask, one vector and a component, where a select compiled to three blends.
+                // mask: one `and` instruction a component, where a select compiled to three blends.
                 let live = bond.map(|b| if b != 0.0 { u64::MAX } else { 0 });
                 for q in 0..9 {
                     for l in 0..LANES {
@@ -467,17 +468,21 @@ impl TileJob<'_> {
     }
 }
 
-/// The constants of `forces::pair_force`'s products, formed once a pass as it forms them (so with
-/// the same bits): in the kernel they were formed again for every slot of every tile, since it reads
-/// the constants through a reference.
+/// The constant subexpressions of `forces::Separation::of` and `forces::pair_force`, formed once a
+/// pass as those form them, so with the same bits. Formed in the kernel, they were computed again
+/// for every slot of every tile.
 struct LaneConstants {
+    /// The support radius H.
     support: f64,
-    /// 0.1 H and 0.01 H, the softenings of 1 / r.
+    /// 0.1 H, the softening of 1 / r in the viscosity's approach rate.
     soft: f64,
+    /// 0.01 H, the softening of 1 / r in the pair's direction.
     direction: f64,
-    /// q1 c0, the viscosity's linear coefficient, and q2.
+    /// q1 c0, the viscosity's linear coefficient.
     linear_viscosity: f64,
+    /// q2, the viscosity's quadratic coefficient.
     viscosity_q2: f64,
+    /// The reference density rho0.
     density: f64,
     /// -alpha E, the hourglass stiffness.
     hourglass_stiffness: f64,
@@ -499,8 +504,9 @@ impl LaneConstants {
 
 /// The pair forces on the lanes of tile i from their partners in tile j, in lane l the operations of
 /// `forces::pair_force` for that pair, in its order. A lane without a pair (bond weight 0) computes
-/// something that is never summed. A change to one of the two must go into both (the physics and
-/// its comments live there); `the_lanes_give_the_pair_forces_of_the_scatter` compares them.
+/// something that is never summed. A change to `pair_force` (where the physics and its comments
+/// live) or to `Separation::of` must go here and into `LaneConstants` too;
+/// `the_lanes_give_the_pair_forces_of_the_scatter` compares them.
 #[inline(always)]
 fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
     ti: &TileState,

@@ -1,7 +1,7 @@
 //! Pass 1's pair sums (`kinematics::GradientSums`) in the tiles: each lane gathers over both halves
 //! of its row, the pairs below it read from the slots of the earlier tile, where the same pair is
 //! stored once. Nothing is scattered, so the tiles are independent and any thread count gives the
-//! same bits. Each pair's terms are those of `GradientSums::add_pair`, operation for operation; only
+//! same bits. Each pair's terms are those of `GradientSums::add_term`, operation for operation; only
 //! the order of a particle's sum differs from the row's: the lanes' pairs by tile offset, then the
 //! pairs into other lanes in row order.
 //!
@@ -192,7 +192,7 @@ impl GradientJob<'_> {
     }
 }
 
-/// One slot's pairs into the lanes' sums: in lane l the operations of `GradientSums::add_pair` for
+/// One slot's pairs into the lanes' sums: in lane l the operations of `GradientSums::add_term` for
 /// the pair of particle `own` l and its partner `other` l, whose weight -V_j s_ij W'/R is `weight`
 /// (`refresh_weights`). A lane without a pair has weight +-0 and, for a finite state, adds +-0, which
 /// leaves a sum as it was (a sum that starts at +0 is never -0); a non-finite state aborts the step
