@@ -219,7 +219,7 @@ impl PairTiles {
                 tile.mass[l] = mass[i];
             }
         }
-        let motion = gradient::motion_states(&particle_at, x, volume);
+        let motion = gradient::motion_states(&state);
         let span = *offset.last().expect("at least one slot");
         let block = span.div_ceil(4).max(256);
         Some(PairTiles {

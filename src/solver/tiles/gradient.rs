@@ -1,6 +1,6 @@
 //! Pass 1's pair sums (`kinematics::GradientSums`) in the tiles: each lane gathers over both halves
-//! of its row, the pairs below it read from the slots of the earlier tile, where the same pair is
-//! stored once. Nothing is scattered, so the tiles are independent and any thread count gives the
+//! of its row, with the pair weights of both halves kept in its own tile (`refresh_weights`). Nothing
+//! is scattered, so the tiles are independent and any thread count gives the
 //! same bits. Each pair's terms are those of `GradientSums::add_term`, operation for operation; only
 //! the order of a particle's sum differs from the row's: the lanes' pairs by tile offset, then the
 //! pairs into other lanes in row order.
@@ -8,7 +8,7 @@
 //! The sums are kept lane-major, one run of tiles per slab, so that pass 1 reads them in the order of
 //! its particles.
 
-use super::{LANES, Lane, NO_PAIR, PairTiles, all_zero, avx2_available, set3};
+use super::{LANES, Lane, NO_PAIR, PairTiles, TileState, all_zero, avx2_available, set3};
 use crate::solver::kinematics::GradientSums;
 use crate::solver::reference::PairRow;
 use crate::solver::tensor::Vec3;
@@ -27,19 +27,10 @@ pub(super) struct MotionState {
 /// A tile's sums: du_g then dv_g, row-major, lane by lane.
 type TileGradient = [Lane; 18];
 
-/// The fixed part of each tile's motion state: reference positions and volumes (0 at empty sites).
-pub(super) fn motion_states(particle_at: &[[u32; LANES]], reference: &[Vec3], volume: &[f64]) -> Vec<MotionState> {
-    particle_at
-        .iter()
-        .map(|at| {
-            let mut tile = MotionState::default();
-            for (l, &i) in at.iter().enumerate().filter(|(_, i)| **i != NO_PAIR) {
-                set3(&mut tile.reference, l, reference[i as usize]);
-                tile.volume[l] = volume[i as usize];
-            }
-            tile
-        })
-        .collect()
+/// The fixed part of each tile's motion state, its reference positions and volumes (0 at empty
+/// sites), as pass 2's state holds them.
+pub(super) fn motion_states(state: &[TileState]) -> Vec<MotionState> {
+    state.iter().map(|s| MotionState { reference: s.reference, volume: s.volume, ..MotionState::default() }).collect()
 }
 
 impl PairTiles {
