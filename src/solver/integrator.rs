@@ -8,7 +8,8 @@ use super::collision::{CollisionLaw, Collisions};
 use super::energy::EnergyLedger;
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
-use super::kinematics::{MaterialPoint, deformation_gradient, update_material_point};
+use super::kinematics::lanes::{LANES, PointInputs, update_material_points};
+use super::kinematics::{MaterialPoint, gradient_sums};
 use super::material::Material;
 use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
@@ -848,23 +849,44 @@ impl Simulation {
         }
         let lanes = self.tiles.as_ref();
         let strength = &self.strength_factor;
-        (&mut self.material_point, &mut self.deformation_gradient, &mut self.det_f, &mut self.pk1_corrected)
+        // Groups of LANES particles in index order, so the groups, and each particle's bits, do not
+        // depend on the thread count.
+        (
+            self.material_point.par_chunks_mut(LANES),
+            self.deformation_gradient.par_chunks_mut(LANES),
+            self.det_f.par_chunks_mut(LANES),
+            self.pk1_corrected.par_chunks_mut(LANES),
+        )
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (point, f_out, det_out, pk1_out))| {
-                if !active[i] {
-                    (*det_out, *pk1_out) = (1.0, Mat3::ZERO);
-                    return;
-                }
-                let (f, f_rate) = match lanes {
-                    Some(tiles) => {
-                        tiles.gradient_sums_of(pairs.of(i), &bonds[i], volume, x, v_half).deformation_gradient(&b[i])
+            .for_each(|(group, (points, f_out, det_out, pk1_out))| {
+                let first = group * LANES;
+                let mut inputs = [None; LANES];
+                for (l, input) in inputs.iter_mut().enumerate().take(points.len()) {
+                    let i = first + l;
+                    if !active[i] {
+                        continue;
                     }
-                    None => deformation_gradient(pairs.of(i), &bonds[i], volume, x, v_half, &b[i]),
-                };
-                let state =
-                    update_material_point(material, point, f, f_rate, &b[i], volume[i], crack_band[i], strength[i], dt);
-                (*f_out, *det_out, *pk1_out) = (state.deformation_gradient, state.det_f, state.pk1_corrected);
+                    let sums = match lanes {
+                        Some(tiles) => tiles.gradient_sums_of(pairs.of(i), &bonds[i], volume, x, v_half),
+                        None => gradient_sums(pairs.of(i), &bonds[i], volume, x, v_half),
+                    };
+                    *input = Some(PointInputs {
+                        sums,
+                        shape_inverse: &b[i],
+                        reference_volume: volume[i],
+                        band_width: crack_band[i],
+                        strength: strength[i],
+                    });
+                }
+                let states = update_material_points(material, points, &inputs[..points.len()], dt);
+                for (l, state) in states.into_iter().take(points.len()).enumerate() {
+                    (f_out[l], det_out[l], pk1_out[l]) = match state {
+                        Some(s) => (s.deformation_gradient, s.det_f, s.pk1_corrected),
+                        // An inactive particle keeps its F.
+                        None => (f_out[l], 1.0, Mat3::ZERO),
+                    };
+                }
             });
     }
 

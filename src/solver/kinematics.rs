@@ -1,6 +1,9 @@
 //! Pass 1 of a step, per particle: the corrected deformation gradient F and its rate, the polar
 //! decomposition, the unrotated rate of deformation and the stress update, ending in the corrected
 //! first Piola-Kirchhoff stress P B that pass 2 needs. Gathers from neighbours, writes only particle i.
+//! `lanes` runs the update after the sums four particles at a time, with the same bits.
+
+pub mod lanes;
 
 use super::material::Material;
 use super::reference::PairRow;
@@ -17,6 +20,17 @@ pub fn deformation_gradient(
     velocity: &[Vec3],
     shape_inverse: &Mat3,
 ) -> (Mat3, Mat3) {
+    gradient_sums(row, bonds, volume, position, velocity).deformation_gradient(shape_inverse)
+}
+
+/// The sums of `deformation_gradient` before the shape inverse, row by row.
+pub fn gradient_sums(
+    row: PairRow,
+    bonds: &[f64],
+    volume: &[f64],
+    position: &[Vec3],
+    velocity: &[Vec3],
+) -> GradientSums {
     debug_assert_eq!(bonds.len(), row.partner.len(), "one bond weight a pair");
     let mut sums = GradientSums::default();
     let own = PairEnd::of(row.i, row.reference, position, velocity);
@@ -24,7 +38,7 @@ pub fn deformation_gradient(
         let j = j as usize;
         sums.add_term(&own, &PairEnd::of(j, row.reference, position, velocity), -volume[j] * bond * dw_over_r);
     }
-    sums.deformation_gradient(shape_inverse)
+    sums
 }
 
 /// Σ_j V_j (u_j - u_i) ⊗ g_ij and Σ_j V_j (v_j - v_i) ⊗ g_ij of one particle, with the sign folded

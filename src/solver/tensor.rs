@@ -34,7 +34,10 @@ pub fn add_assign(a: &mut Vec3, b: Vec3) {
 }
 
 /// The last Newton step of a converged polar decomposition is at most this large (entries of order 1).
-const POLAR_CHANGE: f64 = 3e-8;
+pub(crate) const POLAR_CHANGE: f64 = 3e-8;
+
+/// Newton iterations of the polar decomposition before it counts as failed.
+pub(crate) const POLAR_ITERATIONS: usize = 30;
 
 /// A 3x3 matrix, row-major: `m.0[row][col]`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -146,7 +149,7 @@ impl Mat3 {
 
     /// Polar decomposition F = R U with R a proper rotation and U symmetric positive definite.
     /// Newton's iteration R <- (R + R^-T)/2 (Higham 1986), which converges quadratically from F for
-    /// det F > 0. Returns `None` for det F <= 0 or when 30 iterations do not converge.
+    /// det F > 0. Returns `None` for det F <= 0 or when `POLAR_ITERATIONS` do not converge.
     pub fn polar_decomposition(&self) -> Option<(Mat3, Mat3)> {
         self.polar_decomposition_and_inverse().map(|(r, u, _)| (r, u))
     }
@@ -159,7 +162,7 @@ impl Mat3 {
         }
         let inverse = self.inverse()?;
         let mut r = *self;
-        for iteration in 0..30 {
+        for iteration in 0..POLAR_ITERATIONS {
             let inv_t = if iteration == 0 { inverse } else { r.inverse()? }.transpose();
             let next = (r + inv_t) * 0.5;
             let step = next - r;

@@ -394,12 +394,12 @@ fn all_zero(lane: &Lane) -> bool {
 }
 
 #[cfg(target_arch = "x86_64")]
-fn avx2_available() -> bool {
+pub(crate) fn avx2_available() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
 }
 
 #[cfg(not(target_arch = "x86_64"))]
-fn avx2_available() -> bool {
+pub(crate) fn avx2_available() -> bool {
     false
 }
 
