@@ -259,17 +259,25 @@ impl AddAssign for Mat3 {
     }
 }
 
+// A - B entry by entry: the same bits as A + (-B) (IEEE 754 defines subtraction so), which the
+// compiler had built as a loop flipping sign bits in memory.
 impl Sub for Mat3 {
     type Output = Mat3;
     fn sub(self, b: Mat3) -> Mat3 {
-        self + (-b)
+        let mut m = self.0;
+        for (row, brow) in m.iter_mut().zip(b.0.iter()) {
+            for (v, bv) in row.iter_mut().zip(brow.iter()) {
+                *v -= bv;
+            }
+        }
+        Mat3(m)
     }
 }
 
 impl Neg for Mat3 {
     type Output = Mat3;
     fn neg(self) -> Mat3 {
-        self * -1.0
+        Mat3(self.0.map(|row| row.map(|v| -v)))
     }
 }
 
