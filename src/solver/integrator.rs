@@ -694,7 +694,8 @@ impl Simulation {
                 self.touched[j as usize] = true;
             }
         }
-        let (pairs, x, touched) = (&self.pairs, &self.position, &self.touched);
+        // Each particle's damage as just recorded, read from one array instead of the material points.
+        let (pairs, x, touched, damage) = (&self.pairs, &self.position, &self.touched, &self.bonded_damage);
         (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed, &mut self.loose)
             .into_par_iter()
             .enumerate()
@@ -710,7 +711,7 @@ impl Simulation {
                     if *bond == 0.0 {
                         continue;
                     }
-                    let degradation = damage_of(i).max(damage_of(j));
+                    let degradation = damage[i].max(damage[j]);
                     // Only a bond at the deletion damage needs its stretch (one square root a pair).
                     let stretched = || norm(sub(x[j], x[i])) > r0;
                     let new = if !active[i] || !active[j] || (degradation >= BOND_DELETION_DAMAGE && stretched()) {
