@@ -869,7 +869,7 @@ impl Simulation {
                         continue;
                     }
                     let sums = match lanes {
-                        Some(tiles) => tiles.gradient_sums_of(pairs.of(i), &bonds[i], volume, x, v_half),
+                        Some(tiles) => tiles.gradient_sums_of(pairs, i, &bonds[i], volume, x, v_half),
                         None => gradient_sums(pairs.of(i), &bonds[i], volume, x, v_half),
                     };
                     *input = Some(PointInputs {

@@ -787,8 +787,14 @@ mod tests {
             let n = case.mass.len();
             tiles.sum_gradients(&case.bonds, &mut vec![true; n], &case.position, &case.velocity);
             for i in 0..n {
-                let row = case.pairs.of(i);
-                let lanes = tiles.gradient_sums_of(row, &case.bonds[i], &case.volume, &case.position, &case.velocity);
+                let lanes = tiles.gradient_sums_of(
+                    &case.pairs,
+                    i,
+                    &case.bonds[i],
+                    &case.volume,
+                    &case.position,
+                    &case.velocity,
+                );
                 assert_reordered(&case, i, &lanes, &format!("jitter {jitter}"));
             }
         }
@@ -809,7 +815,7 @@ mod tests {
         case.bonds[i][k] = 0.0;
         case.bonds[j][kj] = 0.0;
         let of = |tiles: &PairTiles, p: usize| {
-            tiles.gradient_sums_of(case.pairs.of(p), &case.bonds[p], &case.volume, &case.position, &case.velocity)
+            tiles.gradient_sums_of(&case.pairs, p, &case.bonds[p], &case.volume, &case.position, &case.velocity)
         };
         let mut stale = vec![false; n];
         tiles.sum_gradients(&case.bonds, &mut stale, &case.position, &case.velocity);

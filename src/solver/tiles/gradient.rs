@@ -10,7 +10,7 @@
 
 use super::{LANES, Lane, NO_PAIR, PairTiles, TileState, all_zero, avx2_available, set3};
 use crate::solver::kinematics::GradientSums;
-use crate::solver::reference::PairRow;
+use crate::solver::reference::ReferencePairs;
 use crate::solver::tensor::Vec3;
 use rayon::prelude::*;
 
@@ -49,17 +49,22 @@ impl PairTiles {
     #[inline]
     pub fn gradient_sums_of(
         &self,
-        row: PairRow,
+        pairs: &ReferencePairs,
+        i: usize,
         bonds: &[f64],
         volume: &[f64],
         position: &[Vec3],
         velocity: &[Vec3],
     ) -> GradientSums {
-        let i = row.i;
         let (t, l) = (self.tile_of[i].0 as usize, self.tile_of[i].1 as usize);
         let mut sums = self.gradient[l * self.run + t];
-        for &k in &self.cross_row[self.cross_start[i] as usize..self.cross_start[i + 1] as usize] {
-            sums.add_pair(row, k as usize, bonds[k as usize], volume, position, velocity);
+        let cross = &self.cross_row[self.cross_start[i] as usize..self.cross_start[i + 1] as usize];
+        // Most particles have no partner in another lane, and then no row to look up.
+        if !cross.is_empty() {
+            let row = pairs.of(i);
+            for &k in cross {
+                sums.add_pair(row, k as usize, bonds[k as usize], volume, position, velocity);
+            }
         }
         sums
     }
