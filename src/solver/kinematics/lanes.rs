@@ -66,7 +66,7 @@ fn update(
 ) -> [Option<StressState>; LANES] {
     // Empty lanes hold B = I and zero sums (F = I, Ḟ = 0), whose arithmetic is harmless; they never
     // iterate.
-    let lane_input = |l: usize| inputs.get(l).copied().flatten();
+    let lane_input = |l: usize| inputs.get(l).and_then(Option::as_ref);
     // F and Ḟ as `GradientSums::deformation_gradient` forms them.
     let shape_inverse = LaneMat3::of(|l| lane_input(l).map_or(Mat3::IDENTITY, |p| *p.shape_inverse));
     let du_g = LaneMat3::of(|l| lane_input(l).map_or(Mat3::ZERO, |p| Mat3(p.sums.du_g)));
