@@ -239,7 +239,8 @@ pub struct Simulation {
     /// Strength factor of each particle (the heterogeneity's strength channel).
     strength_factor: Vec<f64>,
     deformation_gradient: Vec<Mat3>,
-    /// det F per particle; NaN where the polar decomposition failed.
+    /// det F per particle; NaN for a non-finite F (the step stops), at most 0 for a finite F
+    /// without a polar decomposition (the particle is deleted).
     det_f: Vec<f64>,
     pk1_corrected: Vec<Mat3>,
     /// Forces on the constrained particles at the start of the step (reused buffer).

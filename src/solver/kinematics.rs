@@ -137,14 +137,15 @@ impl MaterialPoint {
 #[derive(Clone, Copy, Debug)]
 pub struct StressState {
     pub deformation_gradient: Mat3,
-    /// det F; NaN when the polar decomposition failed.
+    /// det F; NaN for a non-finite F, and at most 0 for a finite F without a polar decomposition.
     pub det_f: f64,
     /// P B: the first Piola-Kirchhoff stress premultiplied by the shape inverse.
     pub pk1_corrected: Mat3,
 }
 
 /// Advances one particle's stress over dt from its F and Ḟ. The internal energy grows by the stress
-/// power J V0 sigma : d, integrated with the mid-step stress (exact for the linear law).
+/// power J V0 sigma : d, integrated with the mid-step stress (exact for the linear law). `lanes`
+/// repeats this operation for operation; change both.
 #[allow(clippy::too_many_arguments)] // one particle's inputs, each a different field
 pub fn update_material_point(
     material: &Material,

@@ -156,6 +156,7 @@ impl Mat3 {
 
     /// The polar decomposition and the inverse of the matrix itself, which Newton's first iteration
     /// computes anyway: (R, U, F^-1). R is a Newton iterate at round-off from the limit.
+    /// `kinematics::lanes` repeats this and `inverse` operation for operation; change both.
     pub fn polar_decomposition_and_inverse(&self) -> Option<(Mat3, Mat3, Mat3)> {
         if self.determinant() <= 0.0 || !self.is_finite() {
             return None;
@@ -259,8 +260,8 @@ impl AddAssign for Mat3 {
     }
 }
 
-// A - B entry by entry: the same bits as A + (-B) (IEEE 754 defines subtraction so), which the
-// compiler had built as a loop flipping sign bits in memory.
+// A - B entry by entry: the same bits as A + (-B) (IEEE 754 defines subtraction so; a NaN's sign
+// aside, which nothing reads), which the compiler had built as a loop flipping sign bits in memory.
 impl Sub for Mat3 {
     type Output = Mat3;
     fn sub(self, b: Mat3) -> Mat3 {

@@ -3,12 +3,14 @@
 //! does the operations of the scalar function in its order (no fused multiply-add), so each particle
 //! gets that function's bits whatever its neighbours in the group. The polar iteration runs until
 //! every lane has converged; a converged lane keeps its iterate while the others go on. A lane whose
-//! decomposition fails (an inverted, singular or diverged particle) is left to the scalar function,
-//! which reports it.
+//! decomposition fails (an inverted, singular or diverged particle, or no convergence in
+//! `POLAR_ITERATIONS`) is left to the scalar function, which reports it. A change to one of the two
+//! codes must go into both; `each_lane_gets_the_bits_of_the_scalar_update` compares them.
 
 use super::{GradientSums, MaterialPoint, StressState, update_material_point};
 use crate::solver::material::Material;
 use crate::solver::tensor::{Mat3, POLAR_CHANGE, POLAR_ITERATIONS};
+#[cfg(target_arch = "x86_64")]
 use crate::solver::tiles::avx2_available;
 
 /// Particles in a group: four f64 fill an AVX2 register.
@@ -28,8 +30,8 @@ pub struct PointInputs<'a> {
     pub strength: f64,
 }
 
-/// `update_material_point` for each particle of a group that has inputs (at most LANES); the others
-/// are left alone and get `None`.
+/// `GradientSums::deformation_gradient` and `update_material_point` for each particle of a group
+/// that has inputs (at most LANES); the others are left alone and get `None`.
 pub fn update_material_points(
     material: &Material,
     points: &mut [MaterialPoint],
@@ -37,6 +39,9 @@ pub fn update_material_points(
     dt: f64,
 ) -> [Option<StressState>; LANES] {
     assert!(points.len() == inputs.len() && inputs.len() <= LANES, "a group is one input a point, at most {LANES}");
+    if inputs.iter().all(Option::is_none) {
+        return [None; LANES];
+    }
     #[cfg(target_arch = "x86_64")]
     if avx2_available() {
         // SAFETY: AVX2 was found on this CPU.
@@ -78,8 +83,7 @@ fn update(
     let polar = Polar::of(&f, present);
     let velocity_gradient = f_rate.matmul(&polar.inverse);
     let rate = polar.rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&polar.rotation);
-    // U - I as `Mat3`'s subtraction forms it, U + (I * -1): -1 on the diagonal, -0 off it.
-    let strain = polar.stretch.add(&LaneMat3::of(|_| Mat3::IDENTITY * -1.0));
+    let strain = polar.stretch.sub(&LaneMat3::of(|_| Mat3::IDENTITY));
 
     let mut out = [None; LANES];
     let mut old_stress = [Mat3::ZERO; LANES];
@@ -367,9 +371,10 @@ mod tests {
     const DT: f64 = 2e-7;
 
     /// A particle's inputs and state. Most are near the identity, with strains of up to 2 % and
-    /// rates of up to 2e4/s, enough to crack, crush and yield; every ninth is a hard case: a
+    /// rates of up to 2e4/s, enough to crack, crush and yield; six of every nine are hard cases: a
     /// large rotation with large stretches (many polar iterations, next to lanes that need two),
-    /// an inverted, a singular, a collapsed and a diverged F.
+    /// an inverted, a singular, a collapsed (about 0) and a diverged F, and one whose stretches of
+    /// 1e12 and 1e-6 take more than `POLAR_ITERATIONS`.
     fn particle(rng: &mut ChaCha8Rng, k: usize) -> (GradientSums, Mat3, MaterialPoint) {
         let mut uniform = |scale: f64| scale * (2.0 * rng.random::<f64>() - 1.0);
         let shape_inverse = Mat3(std::array::from_fn(|a| std::array::from_fn(|b| f64::from(a == b) + uniform(0.2))));
@@ -391,6 +396,14 @@ mod tests {
             3 => f = Mat3([[1.0, 1.0, 0.0], [1.0, 1.0 + 1e-15, 0.0], [0.0, 0.0, 1.0]]),
             4 => f = Mat3::ZERO,
             5 => f.0[1][2] = f64::NAN,
+            6 => {
+                let (c, s) = (0.7f64.cos(), 0.7f64.sin());
+                f = Mat3([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]).matmul(&Mat3([
+                    [1e12, 0.0, 0.0],
+                    [0.0, 1e-6, 0.0],
+                    [0.0, 0.0, 1e6],
+                ]));
+            }
             _ => {}
         }
         let rate = Mat3(std::array::from_fn(|_| std::array::from_fn(|_| uniform(2e4))));
@@ -408,14 +421,18 @@ mod tests {
     }
 
     /// Every particle of every group, lanes against `update_material_point`, as Debug text: the
-    /// shortest round-trip form of each f64, so that equal text is equal bits (NaN's payload aside).
+    /// shortest round-trip form of each f64, so that equal text is equal bits (a NaN's sign and
+    /// payload aside).
     #[test]
     fn each_lane_gets_the_bits_of_the_scalar_update() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let concrete = concrete();
         let elastic = Material::LinearElastic(concrete.elastic());
         let particles: Vec<_> = (0..4 * 90).map(|k| particle(&mut rng, k)).collect();
-        let (mut yielded, mut cracked, mut failed) = (0, 0, 0);
+        if !avx2_available() {
+            eprintln!("no AVX2 here: only the plain build is compared");
+        }
+        let (mut yielded, mut cracked, mut failed, mut unconverged) = (0, 0, 0, 0);
         for material in [&concrete, &elastic] {
             // Groups of 4, 3 and 1, one of them with an empty lane in the middle.
             for (g, group) in particles.chunks(4).enumerate() {
@@ -467,11 +484,19 @@ mod tests {
                     yielded += usize::from(points[l].plastic_strain > before.plastic_strain);
                     cracked += usize::from(points[l].tensile_damage > before.tensile_damage);
                     failed += usize::from(expected.is_some_and(|s| s.det_f.is_nan() || s.det_f <= 0.0));
+                    let f = input.map(|p| p.sums.deformation_gradient(p.shape_inverse).0);
+                    unconverged += usize::from(f.is_some_and(|f| {
+                        f.determinant() > 0.0 && f.inverse().is_some() && f.polar_decomposition().is_none()
+                    }));
                 }
                 assert!(states[size..].iter().all(Option::is_none), "group {g}: no state past the group");
             }
         }
-        // The cases reach every branch: yield, crack and a failed decomposition.
-        assert!(yielded > 10 && cracked > 10 && failed > 40, "yielded {yielded}, cracked {cracked}, failed {failed}");
+        // The cases reach every branch: yield, crack, a failed decomposition and the iteration limit.
+        eprintln!("yielded {yielded}, cracked {cracked}, failed {failed}, unconverged {unconverged}");
+        assert!(
+            yielded > 10 && cracked > 10 && failed > 40 && unconverged > 5,
+            "yielded {yielded}, cracked {cracked}, failed {failed}, unconverged {unconverged}"
+        );
     }
 }

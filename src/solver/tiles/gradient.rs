@@ -46,6 +46,7 @@ impl PairTiles {
 
     /// Particle i's pair sums from the last `sum_gradients`, as `GradientSums::add_pair` over its row
     /// would give them up to the order of the sum: the lanes' pairs, then its partners in other lanes.
+    /// `pairs` are the ones the tiles were built from.
     #[inline]
     pub fn gradient_sums_of(
         &self,
