@@ -429,7 +429,7 @@ mod tests {
         let concrete = concrete();
         let elastic = Material::LinearElastic(concrete.elastic());
         let particles: Vec<_> = (0..4 * 90).map(|k| particle(&mut rng, k)).collect();
-        if !avx2_available() {
+        if !crate::solver::tiles::avx2_available() {
             eprintln!("no AVX2 here: only the plain build is compared");
         }
         let (mut yielded, mut cracked, mut failed, mut unconverged) = (0, 0, 0, 0);
