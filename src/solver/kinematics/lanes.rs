@@ -10,13 +10,12 @@
 use super::{GradientSums, MaterialPoint, StressState, update_material_point};
 use crate::solver::material::Material;
 use crate::solver::tensor::{Mat3, POLAR_CHANGE, POLAR_ITERATIONS};
+/// Particles in a group: as many as a tile has lanes, four f64 to an AVX2 register.
+pub use crate::solver::tiles::LANES;
 #[cfg(target_arch = "x86_64")]
 use crate::solver::tiles::avx2_available;
+use crate::solver::tiles::{Lane, minus, plus, times};
 
-/// Particles in a group: four f64 fill an AVX2 register.
-pub const LANES: usize = 4;
-
-type Lane = [f64; LANES];
 type Mask = [bool; LANES];
 
 /// One particle's inputs to `update_material_point`.
@@ -323,21 +322,6 @@ impl LaneMat3 {
     fn select(take: Mask, a: &LaneMat3, b: &LaneMat3) -> LaneMat3 {
         a.map2(b, |x, y| std::array::from_fn(|l| if take[l] { x[l] } else { y[l] }))
     }
-}
-
-#[inline(always)]
-fn plus(a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|l| a[l] + b[l])
-}
-
-#[inline(always)]
-fn minus(a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|l| a[l] - b[l])
-}
-
-#[inline(always)]
-fn times(a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|l| a[l] * b[l])
 }
 
 #[cfg(test)]

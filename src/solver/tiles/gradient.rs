@@ -8,7 +8,7 @@
 //! The sums are kept lane-major, one run of tiles per slab, so that pass 1 reads them in the order of
 //! its particles.
 
-use super::{LANES, Lane, NO_PAIR, PairTiles, TileState, all_zero, avx2_available, set3};
+use super::{LANES, Lane, NO_PAIR, PairTiles, TileState, all_zero, avx2_available, minus, plus, set3, times};
 use crate::solver::kinematics::GradientSums;
 use crate::solver::reference::ReferencePairs;
 use crate::solver::tensor::Vec3;
@@ -209,20 +209,4 @@ fn add_lanes(acc: &mut TileGradient, own: &MotionState, other: &MotionState, wei
             acc[9 + 3 * k + m] = plus(acc[9 + 3 * k + m], times(dv[k], weighted[m]));
         }
     }
-}
-
-/// Lane by lane a - b, a * b and a + b: whole-vector operations, which the compiler keeps as such.
-#[inline(always)]
-fn minus(a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|l| a[l] - b[l])
-}
-
-#[inline(always)]
-fn times(a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|l| a[l] * b[l])
-}
-
-#[inline(always)]
-fn plus(a: Lane, b: Lane) -> Lane {
-    std::array::from_fn(|l| a[l] + b[l])
 }
