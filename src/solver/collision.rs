@@ -36,11 +36,27 @@ pub struct CollisionLaw {
 /// kilometres away from the body and touches nothing.
 const CELL_RANGE: i64 = 1 << 20;
 
+/// Bits of a cell key per axis: x in the lowest, then y, then z, so that sorted keys run along x
+/// fastest, as the particles of a lattice body are numbered.
+const AXIS_BITS: u32 = 21;
+
+fn key(c: [i64; 3]) -> u64 {
+    let [x, y, z] = c.map(|v| (v + CELL_RANGE) as u64);
+    (z << (2 * AXIS_BITS)) | (y << AXIS_BITS) | x
+}
+
+/// A key's y and z cells.
+fn row_of(key: u64) -> (i64, i64) {
+    let mask = (1 << AXIS_BITS) - 1;
+    (((key >> AXIS_BITS) & mask) as i64 - CELL_RANGE, (key >> (2 * AXIS_BITS)) as i64 - CELL_RANGE)
+}
+
 /// Finds the touching pairs each step; reuses its buffers.
 #[derive(Clone, Debug, Default)]
 pub struct Collisions {
     /// (cell key, particle) of the particles near a loose one, sorted.
     cells: Vec<(u64, u32)>,
+    rows: RowIndex,
     /// The touching pairs (a, b), a < b, sorted: the order their forces are summed in.
     pub pairs: Vec<(u32, u32)>,
 }
@@ -98,10 +114,6 @@ impl Collisions {
             let c = x.map(|v| (v / reach).floor());
             c.iter().all(|v| v.abs() < CELL_RANGE as f64).then(|| c.map(|v| v as i64))
         };
-        let key = |c: [i64; 3]| -> u64 {
-            let [x, y, z] = c.map(|v| (v + CELL_RANGE) as u64);
-            (x << 42) | (y << 21) | z
-        };
         // Bounding box of the loose particles, widened by the reach: nobody else can touch them.
         let mut lower = [f64::INFINITY; 3];
         let mut upper = [f64::NEG_INFINITY; 3];
@@ -128,17 +140,19 @@ impl Collisions {
                 .filter_map(|(k, x)| cell_of(x).map(|c| (key(c), k as u32))),
         );
         self.cells.sort_unstable();
-        let cells = &self.cells;
+        self.rows.index(&self.cells);
+        let (cells, rows) = (&self.cells, &self.rows);
         let reach_squared = reach * reach;
         self.pairs.par_extend((0..position.len()).into_par_iter().filter(|&a| loose[a]).flat_map_iter(|a| {
             let mut near = Vec::new();
             if let Some([cx, cy, cz]) = cell_of(&position[a]) {
-                // Keys run along z fastest, so the three cells of a z column are one range.
-                for dx in -1..=1 {
+                // The three cells along x of each neighbouring row are one range of it.
+                for dz in -1..=1 {
                     for dy in -1..=1 {
-                        let (first, last) = (key([cx + dx, cy + dy, cz - 1]), key([cx + dx, cy + dy, cz + 1]));
-                        let start = cells.partition_point(|&(c, _)| c < first);
-                        for &(_, b) in cells[start..].iter().take_while(|&&(c, _)| c <= last) {
+                        let row = rows.row(cells, cy + dy, cz + dz);
+                        let (first, last) = (key([cx - 1, cy + dy, cz + dz]), key([cx + 1, cy + dy, cz + dz]));
+                        let start = row.partition_point(|&(c, _)| c < first);
+                        for &(_, b) in row[start..].iter().take_while(|&&(c, _)| c <= last) {
                             let b = b as usize;
                             // A pair of two loose particles is taken from its lower index.
                             if b == a || (loose[b] && b < a) {
@@ -155,6 +169,66 @@ impl Collisions {
             near
         }));
         self.pairs.sort_unstable();
+    }
+}
+
+/// Where each row of cells (one y and z, x ascending) starts among the sorted cells, over the rows
+/// that the cells span: a look-up where a binary search of all the cells had taken 40 % of the
+/// search's time (perf, the 10 mm paper target).
+#[derive(Clone, Debug, Default)]
+struct RowIndex {
+    /// The lowest y and z cells, and the rows along y and z.
+    y0: i64,
+    z0: i64,
+    ny: i64,
+    nz: i64,
+    /// Row (y, z)'s cells at `cells[start[r]..start[r + 1]]`, r = (z - z0) ny + (y - y0). Empty
+    /// when the rows would far outnumber the cells (debris flown far off), and then a row is found
+    /// by binary search.
+    start: Vec<u32>,
+}
+
+impl RowIndex {
+    fn index(&mut self, cells: &[(u64, u32)]) {
+        self.start.clear();
+        let (Some(&(first, _)), Some(&(last, _))) = (cells.first(), cells.last()) else {
+            return;
+        };
+        let (y0, y1) = cells.iter().fold((i64::MAX, i64::MIN), |(lo, hi), &(k, _)| {
+            let y = row_of(k).0;
+            (lo.min(y), hi.max(y))
+        });
+        (self.y0, self.z0, self.ny) = (y0, row_of(first).1, y1 - y0 + 1);
+        self.nz = row_of(last).1 - self.z0 + 1;
+        let rows = (self.ny * self.nz) as usize; // at most 2^42: the cells lie within CELL_RANGE
+        if rows > 4 * cells.len() + 1024 {
+            return;
+        }
+        self.start.reserve(rows + 1);
+        for (k, &(key, _)) in cells.iter().enumerate() {
+            // Sorted keys visit the rows in ascending order.
+            let (y, z) = row_of(key);
+            let r = ((z - self.z0) * self.ny + (y - self.y0)) as usize;
+            self.start.resize(self.start.len().max(r + 1), k as u32);
+        }
+        self.start.resize(rows + 1, cells.len() as u32);
+    }
+
+    /// The cells of row (y, z).
+    fn row<'c>(&self, cells: &'c [(u64, u32)], y: i64, z: i64) -> &'c [(u64, u32)] {
+        if self.start.is_empty() {
+            let first = key([-CELL_RANGE, y, z]);
+            let (start, end) = (
+                cells.partition_point(|&(c, _)| c < first),
+                cells.partition_point(|&(c, _)| c < first + (1 << AXIS_BITS)),
+            );
+            return &cells[start..end];
+        }
+        if !(self.y0..self.y0 + self.ny).contains(&y) || !(self.z0..self.z0 + self.nz).contains(&z) {
+            return &[];
+        }
+        let r = ((z - self.z0) * self.ny + (y - self.y0)) as usize;
+        &cells[self.start[r] as usize..self.start[r + 1] as usize]
     }
 }
 
@@ -213,5 +287,43 @@ mod tests {
         // Nothing loose: nothing searched.
         c.find(&LAW, &x, &[false; 5], |_, _| false);
         assert!(c.pairs.is_empty());
+    }
+
+    #[test]
+    fn the_row_index_and_its_fallback_find_every_pair_a_direct_search_finds() {
+        // A cloud of 400 particles in a 6 x 6 x 6 box (reach 1), a third of them loose, against the
+        // pairs of all pairs. The same cloud with one loose particle flown 10^4 cells off makes the
+        // rows far outnumber the cells, which takes the binary search instead of the index.
+        let mut state = 12345u64;
+        let mut uniform = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut x: Vec<Vec3> =
+            (0..400).map(|_| [6.0 * uniform() - 3.0, 6.0 * uniform() - 3.0, 6.0 * uniform()]).collect();
+        let mut loose: Vec<bool> = (0..400).map(|k: usize| k.is_multiple_of(3)).collect();
+        let bonded = |a: usize, b: usize| (a + b).is_multiple_of(7);
+        let direct = |x: &[Vec3], loose: &[bool]| {
+            let mut pairs = Vec::new();
+            for a in 0..x.len() {
+                for b in a + 1..x.len() {
+                    let d = sub(x[b], x[a]);
+                    if (loose[a] || loose[b]) && dot(d, d) < 1.0 && !bonded(a, b) {
+                        pairs.push((a as u32, b as u32));
+                    }
+                }
+            }
+            pairs
+        };
+        let mut c = Collisions::default();
+        c.find(&LAW, &x, &loose, bonded);
+        assert!(!c.rows.start.is_empty(), "the cloud's rows are indexed");
+        assert!(c.pairs.len() > 100, "{} pairs", c.pairs.len());
+        assert_eq!(c.pairs, direct(&x, &loose));
+        x.push([0.0, 1e4, 3.0]);
+        loose.push(true);
+        c.find(&LAW, &x, &loose, bonded);
+        assert!(c.rows.start.is_empty(), "a particle 10^4 rows off takes the binary search");
+        assert_eq!(c.pairs, direct(&x, &loose));
     }
 }
