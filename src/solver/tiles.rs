@@ -87,6 +87,9 @@ pub struct PairTiles {
     sums: Vec<TileSums>,
     /// Pass 1's reads of each tile (`gradient`).
     motion: Vec<MotionState>,
+    /// Each tile's reference volumes (0 at empty sites), as `state` holds them: apart, for the
+    /// weight refresh of pass 1, which reads them from the partner tile of every slot (`gradient`).
+    volume: Vec<Lane>,
     /// Pass 1's sums, lane-major: lane l of tile t at l * run + t.
     gradient: Vec<GradientSums>,
     /// Each tile's pair weights for pass 1, both halves of its rows (`gradient`), and whether its
@@ -220,6 +223,7 @@ impl PairTiles {
             }
         }
         let motion = gradient::motion_states(&state);
+        let tile_volume = state.iter().map(|s| s.volume).collect();
         let span = *offset.last().expect("at least one slot");
         let block = span.div_ceil(4).max(256);
         Some(PairTiles {
@@ -238,6 +242,7 @@ impl PairTiles {
             weight: vec![[0.0; LANES]; 2 * slot_count * run],
             weights_stale: vec![true; run],
             motion,
+            volume: tile_volume,
             cross_start,
             cross_row,
             block,

@@ -21,16 +21,14 @@ pub(super) struct MotionState {
     position: [Lane; 3],
     velocity: [Lane; 3],
     reference: [Lane; 3],
-    volume: Lane,
 }
 
 /// A tile's sums: du_g then dv_g, row-major, lane by lane.
 type TileGradient = [Lane; 18];
 
-/// The fixed part of each tile's motion state, its reference positions and volumes (0 at empty
-/// sites), as pass 2's state holds them.
+/// The fixed part of each tile's motion state, its reference positions, as pass 2's state holds them.
 pub(super) fn motion_states(state: &[TileState]) -> Vec<MotionState> {
-    state.iter().map(|s| MotionState { reference: s.reference, volume: s.volume, ..MotionState::default() }).collect()
+    state.iter().map(|s| MotionState { reference: s.reference, ..MotionState::default() }).collect()
 }
 
 impl PairTiles {
@@ -87,7 +85,7 @@ impl PairTiles {
     /// rows). Stored per tile so that the sums stream them instead of reaching back into other tiles.
     pub(super) fn refresh_weights(&mut self) {
         let (run, slot_count) = (self.run, self.offset.len());
-        let (offset, slots, bond, motion) = (&self.offset, &self.slots, &self.bond, &self.motion);
+        let (offset, slots, bond, volume) = (&self.offset, &self.slots, &self.bond, &self.volume);
         let stale = &mut self.weights_stale;
         self.weight.par_chunks_mut(2 * slot_count).zip(stale.par_iter_mut()).enumerate().for_each(
             |(t, (weights, stale))| {
@@ -97,7 +95,7 @@ impl PairTiles {
                 let (below, above) = weights.split_at_mut(slot_count);
                 let lane_weight = |w: &mut Lane, partner: Option<usize>, at: usize| {
                     *w = match partner {
-                        Some(u) => std::array::from_fn(|l| -motion[u].volume[l] * bond[at][l] * slots[at].dw_over_r[l]),
+                        Some(u) => std::array::from_fn(|l| -volume[u][l] * bond[at][l] * slots[at].dw_over_r[l]),
                         None => [0.0; LANES],
                     };
                 };
