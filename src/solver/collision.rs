@@ -32,14 +32,16 @@ pub struct CollisionLaw {
     pub friction: f64,
 }
 
-/// Cells further than this from the origin (in cells, per axis) are out of reach: a particle there is
-/// kilometres away from the body and touches nothing.
-const CELL_RANGE: i64 = 1 << 20;
-
 /// Bits of a cell key per axis: x in the lowest, then y, then z, so that sorted keys run along x
 /// fastest, as the particles of a lattice body are numbered.
 const AXIS_BITS: u32 = 21;
 
+/// Cells this far from the origin (in cells, per axis) or further are out of reach: a particle there
+/// is kilometres away from the body and touches nothing. A cell in reach and its neighbours, one
+/// cell further, then fit an axis of the key.
+const CELL_RANGE: i64 = (1 << (AXIS_BITS - 1)) - 1;
+
+/// The key of cell c, each axis offset by CELL_RANGE into AXIS_BITS bits.
 fn key(c: [i64; 3]) -> u64 {
     let [x, y, z] = c.map(|v| (v + CELL_RANGE) as u64);
     (z << (2 * AXIS_BITS)) | (y << AXIS_BITS) | x
@@ -56,6 +58,7 @@ fn row_of(key: u64) -> (i64, i64) {
 pub struct Collisions {
     /// (cell key, particle) of the particles near a loose one, sorted.
     cells: Vec<(u64, u32)>,
+    /// Where each row of `cells` starts.
     rows: RowIndex,
     /// The touching pairs (a, b), a < b, sorted: the order their forces are summed in.
     pub pairs: Vec<(u32, u32)>,
@@ -200,10 +203,11 @@ impl RowIndex {
         });
         (self.y0, self.z0, self.ny) = (y0, row_of(first).1, y1 - y0 + 1);
         self.nz = row_of(last).1 - self.z0 + 1;
-        let rows = (self.ny * self.nz) as usize; // at most 2^42: the cells lie within CELL_RANGE
-        if rows > 4 * cells.len() + 1024 {
+        // At most 2^42 rows, as the cells lie within CELL_RANGE: compared before any cast.
+        if self.ny * self.nz > 4 * cells.len() as i64 + 1024 {
             return;
         }
+        let rows = (self.ny * self.nz) as usize;
         self.start.reserve(rows + 1);
         for (k, &(key, _)) in cells.iter().enumerate() {
             // Sorted keys visit the rows in ascending order.
@@ -214,15 +218,11 @@ impl RowIndex {
         self.start.resize(rows + 1, cells.len() as u32);
     }
 
-    /// The cells of row (y, z).
+    /// The cells of row (y, z), or without an index all the cells, which the caller's binary search
+    /// narrows to the cells it wants.
     fn row<'c>(&self, cells: &'c [(u64, u32)], y: i64, z: i64) -> &'c [(u64, u32)] {
         if self.start.is_empty() {
-            let first = key([-CELL_RANGE, y, z]);
-            let (start, end) = (
-                cells.partition_point(|&(c, _)| c < first),
-                cells.partition_point(|&(c, _)| c < first + (1 << AXIS_BITS)),
-            );
-            return &cells[start..end];
+            return cells;
         }
         if !(self.y0..self.y0 + self.ny).contains(&y) || !(self.z0..self.z0 + self.nz).contains(&z) {
             return &[];
@@ -291,9 +291,10 @@ mod tests {
 
     #[test]
     fn the_row_index_and_its_fallback_find_every_pair_a_direct_search_finds() {
-        // A cloud of 400 particles in a 6 x 6 x 6 box (reach 1), a third of them loose, against the
-        // pairs of all pairs. The same cloud with one loose particle flown 10^4 cells off makes the
-        // rows far outnumber the cells, which takes the binary search instead of the index.
+        // A cloud of 400 particles in a 6 x 6 x 6 box (reach 1), a third of them loose, and then two
+        // clusters with empty rows between them, against an all-pairs search. The first cloud with
+        // one loose particle flown 10^4 cells off makes the rows far outnumber the cells, which
+        // takes the binary search instead of the index.
         let mut state = 12345u64;
         let mut uniform = || {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -320,6 +321,19 @@ mod tests {
         assert!(!c.rows.start.is_empty(), "the cloud's rows are indexed");
         assert!(c.pairs.len() > 100, "{} pairs", c.pairs.len());
         assert_eq!(c.pairs, direct(&x, &loose));
+        // The low cluster in z lies higher in y, so neither the first nor the last key holds the
+        // lowest y, and rows of no cells separate the clusters.
+        let clusters: Vec<Vec3> = (0..300)
+            .map(|k| {
+                let (y, z) = if k < 150 { (2.0, 0.0) } else { (-6.0, 5.0) };
+                [6.0 * uniform() - 3.0, y + 2.0 * uniform(), z + 2.0 * uniform()]
+            })
+            .collect();
+        let clusters_loose: Vec<bool> = (0..300).map(|k: usize| k.is_multiple_of(4)).collect();
+        c.find(&LAW, &clusters, &clusters_loose, bonded);
+        assert!(!c.rows.start.is_empty(), "the clusters' rows are indexed");
+        assert!(c.pairs.len() > 100, "{} pairs", c.pairs.len());
+        assert_eq!(c.pairs, direct(&clusters, &clusters_loose));
         x.push([0.0, 1e4, 3.0]);
         loose.push(true);
         c.find(&LAW, &x, &loose, bonded);

@@ -87,8 +87,8 @@ pub struct PairTiles {
     sums: Vec<TileSums>,
     /// Pass 1's reads of each tile (`gradient`).
     motion: Vec<MotionState>,
-    /// Each tile's reference volumes (0 at empty sites), as `state` holds them: apart, for the
-    /// weight refresh of pass 1, which reads them from the partner tile of every slot (`gradient`).
+    /// Each tile's reference volumes (0 at empty sites), a compact copy of `state`'s for pass 1's
+    /// weight refresh, which reads them from the partner tile of every slot (`gradient`).
     volume: Vec<Lane>,
     /// Pass 1's sums, lane-major: lane l of tile t at l * run + t.
     gradient: Vec<GradientSums>,
