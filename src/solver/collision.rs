@@ -204,15 +204,16 @@ impl RowIndex {
         (self.y0, self.z0, self.ny) = (y0, row_of(first).1, y1 - y0 + 1);
         self.nz = row_of(last).1 - self.z0 + 1;
         // At most 2^42 rows, as the cells lie within CELL_RANGE: compared before any cast.
-        if self.ny * self.nz > 4 * cells.len() as i64 + 1024 {
+        let rows = self.ny * self.nz;
+        if rows > 4 * cells.len() as i64 + 1024 {
             return;
         }
-        let rows = (self.ny * self.nz) as usize;
+        let rows = rows as usize;
         self.start.reserve(rows + 1);
         for (k, &(key, _)) in cells.iter().enumerate() {
             // Sorted keys visit the rows in ascending order.
             let (y, z) = row_of(key);
-            let r = ((z - self.z0) * self.ny + (y - self.y0)) as usize;
+            let r = self.number(y, z);
             self.start.resize(self.start.len().max(r + 1), k as u32);
         }
         self.start.resize(rows + 1, cells.len() as u32);
@@ -227,8 +228,13 @@ impl RowIndex {
         if !(self.y0..self.y0 + self.ny).contains(&y) || !(self.z0..self.z0 + self.nz).contains(&z) {
             return &[];
         }
-        let r = ((z - self.z0) * self.ny + (y - self.y0)) as usize;
+        let r = self.number(y, z);
         &cells[self.start[r] as usize..self.start[r + 1] as usize]
+    }
+
+    /// Row (y, z)'s place in `start`, for a row within the span.
+    fn number(&self, y: i64, z: i64) -> usize {
+        ((z - self.z0) * self.ny + (y - self.y0)) as usize
     }
 }
 
