@@ -31,8 +31,9 @@ macro_rules! vector_rate {
             let start = Instant::now();
             // SAFETY: register arithmetic only; the caller checked the feature.
             unsafe {
-                asm!(concat!("vxorpd ", $r, "0, ", $r, "0, ", $r, "0"),
-                     concat!("vxorpd ", $r, "1, ", $r, "1, ", $r, "1"),
+                // Every register zeroed first (vzeroall clears ymm0-15 and zmm0-15): a leftover NaN or
+                // subnormal would slow the chains.
+                asm!("vzeroall",
                      "2:",
                      concat!("vaddpd ", $r, "2, ", $r, "2, ", $r, "0"), concat!("vaddpd ", $r, "3, ", $r, "3, ", $r, "0"),
                      concat!("vaddpd ", $r, "4, ", $r, "4, ", $r, "0"), concat!("vaddpd ", $r, "5, ", $r, "5, ", $r, "0"),
