@@ -110,6 +110,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         t.contact_s * per_step,
         (t.step_s - t.bonds_s - t.stress_s - t.pair_forces_s - t.contact_s) * per_step,
     );
+    eprintln!("{}", energy_partition_line(&scene.name, &summary));
     eprintln!("wrote {}", out.display());
     if let Some(frames) = frames {
         let frames = frames.with_context(|| {
@@ -133,4 +134,35 @@ pub fn run(args: Args) -> Result<Outcome> {
         StopReason::EndTime | StopReason::ProjectileExited | StopReason::ProjectileStopped => Outcome::Ok,
         StopReason::Diverged(_) | StopReason::Interrupted | StopReason::Deadline => Outcome::Failed,
     })
+}
+
+/// Where the energy went, as shares of what the projectile lost (or of the initial energy without a
+/// projectile): the partition of the ledger at the end of the run.
+fn energy_partition_line(name: &str, summary: &RunSummary) -> String {
+    let (first, e) = (summary.history.first().map(|s| s.energy), &summary.energy);
+    let lost = first.map_or(0.0, |f| f.projectile_kinetic_j - e.projectile_kinetic_j);
+    let (base, what) = if lost > 0.0 { (lost, "of the projectile's loss") } else { (e.initial_j, "of E0") };
+    let p = &e.partition;
+    let share = |x: f64| 100.0 * x / base;
+    format!(
+        "{name}: energy {base:.4e} J {what}: strain {:.1} %, plastic {:.1} %, compaction {:.1} %, fracture {:.1} %, \
+         material residual {:.2} %; kinetic {:.1} % (fragments {:.1} %); hourglass {:.2} %, viscous {:.2} %; \
+         rod spring {:.2} %, rod friction {:.2} %; particle spring {:.2} %, damping {:.2} %, friction {:.2} %; \
+         balance error {:.3} %",
+        share(p.strain_j),
+        share(p.plastic_j),
+        share(p.compaction_j),
+        share(p.fracture_j),
+        share(p.material_residual_j(e.internal_j)),
+        share(e.kinetic_j),
+        share(p.fragment_kinetic_j),
+        share(e.hourglass_j),
+        share(e.viscous_j),
+        share(p.rod_spring_j),
+        share(p.rod_friction_j),
+        share(p.particle_spring_j),
+        share(p.particle_damping_j),
+        share(p.particle_friction_j),
+        share(e.balance_error_j()),
+    )
 }

@@ -9,7 +9,9 @@ pub fn history_csv(summary: &RunSummary) -> String {
     let mut csv = String::from(
         "time_s,step,dt_s,kinetic_energy_j,projectile_kinetic_energy_j,internal_energy_j,viscous_energy_j,\
          hourglass_energy_j,contact_energy_j,boundary_work_j,energy_error_j,momentum_x_kg_m_s,momentum_y_kg_m_s,\
-         momentum_z_kg_m_s,max_speed_m_s",
+         momentum_z_kg_m_s,max_speed_m_s,strain_energy_j,plastic_work_j,compaction_work_j,fracture_energy_j,\
+         rod_spring_energy_j,rod_friction_work_j,particle_spring_energy_j,particle_damping_work_j,\
+         particle_friction_work_j,fragment_kinetic_energy_j",
     );
     if with_projectile {
         csv += ",projectile_tip_x_m,projectile_tip_y_m,projectile_tip_z_m,projectile_velocity_x_m_s,\
@@ -22,6 +24,9 @@ pub fn history_csv(summary: &RunSummary) -> String {
         row.extend([e.viscous_j, e.hourglass_j, e.contact_j, e.boundary_work_j, e.balance_error_j()]);
         row.extend(s.momentum_kg_m_s);
         row.push(s.max_speed_m_s);
+        let p = &e.partition;
+        row.extend([p.strain_j, p.plastic_j, p.compaction_j, p.fracture_j, p.rod_spring_j, p.rod_friction_j]);
+        row.extend([p.particle_spring_j, p.particle_damping_j, p.particle_friction_j, p.fragment_kinetic_j]);
         if let Some(p) = &s.projectile {
             row.extend(p.tip_m.iter().chain(&p.velocity_m_s).chain(&p.contact_force_n));
         }

@@ -145,9 +145,10 @@ pub struct NumericsFile {
     /// "residual_velocity" (the projectile's fate is known).
     #[serde(default)]
     pub stop: StopRule,
-    /// How bonds separate: "damage" (default; bonds weaken as 1 - D and particles fail at
-    /// D >= 0.99), "stretch" (bonds stay whole until their own stretch fully opens the crack band;
-    /// concrete only) or "never" (damage acts on the stress alone).
+    /// How bonds separate: "opening" (default; a bond goes once its stretch has fully opened the
+    /// crack band while the material across it is in tension), "damage" (bonds weaken as 1 - D and
+    /// particles fail at D >= 0.99), "stretch" (the opening rule without the tension; concrete only)
+    /// or "never" (damage acts on the stress alone).
     #[serde(default)]
     pub separation: Separation,
 }
@@ -158,11 +159,16 @@ fn default_kappa() -> f64 {
 fn yes() -> bool {
     true
 }
+/// The published practice for impact on solids, a linear pair dashpot of q1 c0 on approaching
+/// pairs: Q1 = 0.06, Q2 = 0 in LAMMPS SMD's TLSPH impact example (`examples/PACKAGES/machdyn/
+/// rubber_rings_3d`; its quasi-static strip pull uses 0.56 and 0 too), and 0.06 is LS-DYNA's default
+/// linear bulk-viscosity coefficient. With q1 = 0.5 the viscous stress in the flow around a
+/// penetrating rod, q1 rho0 c0 h |grad v|, reaches the concrete's strength (docs/MODEL.md).
 fn default_q1() -> f64 {
-    0.5
+    0.06
 }
 fn default_q2() -> f64 {
-    1.0
+    0.0
 }
 fn default_alpha() -> f64 {
     10.0

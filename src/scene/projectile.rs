@@ -47,10 +47,11 @@ pub struct ContactFile {
     #[serde(default)]
     pub friction: f64,
     /// A particle touches the projectile when its centre comes within this many spacings of the
-    /// surface, in [0, 1] (default 0.5, the sphere filling a lattice cell). With 0.5 a rod of radius a
-    /// clears a hole of a + dx/2 in the particle centres, and so displaces the mass of that larger
-    /// cross-section; 0 displaces the rod's own.
-    #[serde(default = "half")]
+    /// surface, in [0, 1] (default 0: a rod displaces the mass of its own cross-section, rho pi a^2
+    /// a length on any lattice; with 0.5, the sphere filling a lattice cell, a rod of radius a
+    /// clears a hole of a + dx/2 in the particle centres, 1.8 times its area at 8.9 mm on the
+    /// Hanchak slab; docs/MODEL.md).
+    #[serde(default)]
     pub radius_spacings: f64,
     /// Whether loose particles (deleted, or with a broken bond) touch each other and the body, with
     /// the same penalty per unit mass (default true; false lets debris pass through matter).
@@ -70,7 +71,7 @@ impl Default for ContactFile {
         ContactFile {
             penalty_factor: 1.0,
             friction: 0.0,
-            radius_spacings: 0.5,
+            radius_spacings: 0.0,
             particles: true,
             particle_damping_ratio: 1.0,
             particle_friction: 0.0,
@@ -80,10 +81,6 @@ impl Default for ContactFile {
 
 fn one() -> f64 {
     1.0
-}
-
-fn half() -> f64 {
-    0.5
 }
 
 fn yes() -> bool {

@@ -73,7 +73,6 @@ pub struct Numerics {
 pub enum Separation {
     /// Damage D weakens a bond to 1 - max(D_i, D_j) and cuts it at D >= 0.99 in tension; a particle
     /// fails at D >= 0.99 (LAMMPS SMD's rule).
-    #[default]
     Damage,
     /// Bonds stay whole, damage acting on the stress alone, until a bond's own stretch reaches the
     /// strain at which the crack band of either particle carries 1 % of its tensile strength; then it
@@ -84,6 +83,14 @@ pub enum Separation {
     /// Bonds never separate: damage acts on the stress alone, and only the det F bounds and
     /// degenerate neighbourhoods delete particles.
     Never,
+    /// Concrete separates only where it has opened: a bond is cut once its stretch reaches the crack
+    /// band's failure strain while the crack band of one of its particles has opened (it carries at
+    /// most 1 % of f_t) and nothing holds it shut (the pair's nominal pressure is at most f_t), or
+    /// where it passes through the projectile. Compressed and confined material keeps every bond
+    /// however far it flows; damage acts on the stress alone (docs/MODEL.md). A particle whose
+    /// remaining bonds span space worse than the intact body's corners do is debris.
+    #[default]
+    Opening,
 }
 
 /// When a run has answered its question and may stop before the end time (checked at every history

@@ -77,27 +77,45 @@ impl CollisionLaw {
     /// along the line of centres and never attractive, plus the friction along the slip of b
     /// relative to a, min(mu |F_n|, 2 w m_ab |slip|); zero when apart.
     pub fn force(&self, d: Vec3, u: Vec3, mass_a: f64, mass_b: f64, touch: f64) -> Vec3 {
+        self.force_parts(d, u, mass_a, mass_b, touch).total
+    }
+
+    /// `force` with its dashpot and friction parts, which the energy ledger books apart from the
+    /// spring's (the spring's part is the rest).
+    pub fn force_parts(&self, d: Vec3, u: Vec3, mass_a: f64, mass_b: f64, touch: f64) -> CollisionForce {
         let distance = dot(d, d).sqrt();
         let overlap = touch - distance;
         if overlap <= 0.0 || distance == 0.0 {
-            return [0.0; 3];
+            return CollisionForce::default();
         }
         let reduced = mass_a * mass_b / (mass_a + mass_b);
         let approach = -dot(u, d) / distance;
+        let spring = self.frequency * reduced * (self.frequency * overlap);
         let push =
             (self.frequency * reduced * (self.frequency * overlap + 2.0 * self.damping_ratio * approach)).max(0.0);
         let normal = scale(-push / distance, d);
+        // The dashpot's part of the push: what it adds to the spring, or takes off it down to zero.
+        let damping = scale(-(push - spring) / distance, d);
         if self.friction == 0.0 || push == 0.0 {
-            return normal;
+            return CollisionForce { total: normal, damping, friction: [0.0; 3] };
         }
         let slip = sub(u, scale(dot(u, d) / (distance * distance), d));
         let speed = dot(slip, slip).sqrt();
         if speed == 0.0 {
-            return normal;
+            return CollisionForce { total: normal, damping, friction: [0.0; 3] };
         }
         let drag = (self.friction * push).min(2.0 * self.frequency * reduced * speed);
-        add(normal, scale(drag / speed, slip))
+        let friction = scale(drag / speed, slip);
+        CollisionForce { total: add(normal, friction), damping, friction }
     }
+}
+
+/// A touching pair's force on its first particle (N): the total, and its dashpot and friction parts.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CollisionForce {
+    pub total: Vec3,
+    pub damping: Vec3,
+    pub friction: Vec3,
 }
 
 impl Collisions {

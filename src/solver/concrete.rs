@@ -5,7 +5,8 @@
 //!
 //! Known approximations: the HJC surface yields only under non-negative effective pressure (tension is
 //! the crack band's); the tensile damage acts on the tensile principal part of the effective stress,
-//! so cracks close in compression; the equivalent tensile strain is the largest principal Biot strain.
+//! so cracks close in compression; the equivalent tensile strain is Rankine's, the largest principal
+//! effective stress over E.
 
 use super::kinematics::MaterialPoint;
 use super::tensor::{Mat3, max_eigenvalue_bound, positive_part, symmetric_eigen};
@@ -143,6 +144,24 @@ impl Concrete {
         (1.0 - phi) * self.bulk_modulus + phi * self.k1
     }
 
+    /// The stiffest slope dP/dmu the EOS can take from a state at mu after a largest compression
+    /// mu_max (Pa): the loading curve's at the larger of the two (the elastic K_e, the crush branch's
+    /// secant, or the dense polynomial's K1 + 2 K2 x + 3 K3 x^2 over 1 + mu_lock, which grows with
+    /// x), or the unloading line's. The time step's wave speed (`Material::wave_speed_of`).
+    pub fn tangent_bulk_modulus(&self, mu: f64, mu_max: f64) -> f64 {
+        let (mu_crush, mu_dense) = (self.crush_compression(), self.dense_compression());
+        let at = mu.max(mu_max);
+        let loading = if at <= mu_crush {
+            self.bulk_modulus
+        } else if at < mu_dense {
+            (self.lock_pressure - self.crush_pressure) / (mu_dense - mu_crush)
+        } else {
+            let x = (at - self.lock_compression) / (1.0 + self.lock_compression);
+            (self.k1 + 2.0 * self.k2 * x + 3.0 * self.k3 * x * x) / (1.0 + self.lock_compression)
+        };
+        loading.max(self.unloading_modulus(mu_max))
+    }
+
     /// Pressure (Pa) at mu after a largest compression mu_max: on the loading curve or on the
     /// unloading line below it (which continues into tension).
     pub fn pressure(&self, mu: f64, mu_max: f64) -> f64 {
@@ -195,6 +214,20 @@ impl Concrete {
         eps0 + 100f64.ln() * self.softening_strain(band_width, self.tensile_strength)
     }
 
+    /// The elastic strain of the effective stress: s / 2G, and the pressure over the unloading
+    /// modulus of the compaction history, the EOS's elastic line.
+    pub fn elastic_strain(&self, point: &MaterialPoint) -> Mat3 {
+        let sigma = &point.effective_stress;
+        let bulk = self.unloading_modulus(point.max_compression);
+        sigma.deviator() * (0.5 / self.shear_modulus) + Mat3::diagonal(sigma.trace() / (9.0 * bulk))
+    }
+
+    /// The elastic energy stored in a particle per unit reference volume (J/m^3): J/2 sigma : eps_e,
+    /// sigma the damaged stress (a crack stores the energy of its remaining stiffness).
+    pub fn strain_energy_density(&self, point: &MaterialPoint, det_f: f64) -> f64 {
+        0.5 * det_f * point.stress.contract(&self.elastic_strain(point))
+    }
+
     /// The same concrete with f_t, f_c and G_F scaled by `factor` (the strength channel of the
     /// heterogeneity); the crush pressure follows f_c.
     pub fn scaled(&self, factor: f64) -> Concrete {
@@ -208,26 +241,42 @@ impl Concrete {
         Concrete { derived: scaled.derive(self.derived.dense_compression), ..scaled }
     }
 
-    /// Advances one particle: `strain` is the unrotated Biot strain U - I, `rate` the unrotated rate of
-    /// deformation, `det_f` = J, `band_width` the crack-band width h_c (m). Sets the nominal stress.
-    pub fn update(&self, point: &mut MaterialPoint, strain: &Mat3, rate: &Mat3, det_f: f64, dt: f64, band_width: f64) {
+    /// Advances one particle: `rate` is the unrotated rate of deformation, `det_f` = det F (the
+    /// current volume per reference volume of its books), `band_width` the crack-band width h_c (m).
+    /// Sets the nominal stress.
+    pub fn update(&self, point: &mut MaterialPoint, rate: &Mat3, det_f: f64, dt: f64, band_width: f64) {
         let strain_rate = (2.0 / 3.0 * rate.contract(rate)).sqrt();
         let fc = self.compressive_strength;
 
-        // (a) Compaction EOS; the plastic volumetric strain feeds the damage.
-        let mu = 1.0 / det_f - 1.0;
+        // (a) Compaction EOS, on J integrated from the rate (exact for a constant rate over the step);
+        // the plastic volumetric strain feeds the damage.
+        let old_volume = point.log_volume.exp();
+        point.log_volume += rate.trace() * dt;
+        let volume = point.log_volume.exp();
+        let mu = 1.0 / volume - 1.0;
         let old_mu = point.volumetric_strain;
         let old_pressure = self.pressure(old_mu, point.max_compression);
+        // What the EOS would give back unloading to zero pressure, per unit reference volume.
+        let recoverable = |j: f64, p: f64, mu_max: f64| j * p * p / (2.0 * self.unloading_modulus(mu_max));
+        let old_recoverable = recoverable(old_volume, old_pressure, point.max_compression);
         point.max_compression = point.max_compression.max(mu);
         let pressure = self.pressure(mu, point.max_compression);
         let plastic_volumetric =
             ((mu - old_mu) - (pressure - old_pressure) / self.unloading_modulus(point.max_compression)).max(0.0);
         point.volumetric_strain = mu;
+        if plastic_volumetric > 0.0 {
+            // Compaction dissipates the volumetric work -p dJ that the unloading line does not give back
+            // (its modulus stiffens as the pores close, so the energy stored at a pressure falls).
+            let work = 0.5 * (old_pressure + pressure) * (old_volume - volume);
+            point.compaction_work += work - (recoverable(volume, pressure, point.max_compression) - old_recoverable);
+        }
 
         // (b) Deviatoric trial and radial return on the HJC surface (compression only).
         let old_deviator = point.effective_stress.deviator();
         let mut deviator = old_deviator + rate.deviator() * (2.0 * self.shear_modulus * dt);
         let mut plastic_shear = 0.0;
+        // The deviatoric plastic strain of the return, (s_trial - s) / 2G.
+        let mut plastic_deviator = Mat3::ZERO;
         if pressure >= 0.0 {
             let q = (1.5 * deviator.contract(&deviator)).sqrt();
             // The strength is at least f_c min(A (1 - D_c), S_max), as the pressure term and the rate
@@ -238,7 +287,9 @@ impl Concrete {
                 let rate_factor = self.compressive_rate_factor(strain_rate);
                 let yield_stress = fc * self.normalised_strength(p_star, point.shear_damage, rate_factor);
                 if q > yield_stress {
+                    let trial = deviator;
                     deviator = deviator * (yield_stress / q);
+                    plastic_deviator = (trial - deviator) * (0.5 / self.shear_modulus);
                     plastic_shear = (q - yield_stress) / (3.0 * self.shear_modulus);
                     point.plastic_strain += plastic_shear;
                 }
@@ -253,13 +304,29 @@ impl Concrete {
         }
         point.effective_stress = deviator - Mat3::diagonal(pressure);
 
-        // (d) Crack band: exponential softening in the largest principal strain, acting on the
-        // tensile part of the effective stress. Skipped where no principal strain can exceed the
-        // history and the onset and nothing is cracked yet; the onset is at least the quasi-static
-        // f_t / E (the rate factor is at least 1), so the rate factor's power waits for that test.
-        let bound = max_eigenvalue_bound(strain);
-        let below = |onset: f64| !(bound > point.tensile_history.max(onset) || point.tensile_damage > 0.0);
+        // (d) Crack band: exponential softening in Rankine's equivalent strain, the largest principal
+        // effective stress over E (Jirásek & Bažant 2002, "Inelastic analysis of structures",
+        // ch. 25), acting on the tensile part of the effective stress. Driven by the stress, not by
+        // the total strain: the hoop strain of concrete flowing plastically under confinement
+        // opens no crack while the stress across it is compressive. In uniaxial tension it is the
+        // strain, so G_F and the failure strain are as before. Skipped where no principal stress can
+        // exceed the history and the onset and nothing is cracked yet; the onset is at least the
+        // quasi-static f_t / E (the rate factor is at least 1), so the rate factor's power waits for
+        // that test.
+        self.crack(point, strain_rate, det_f, band_width);
+        // (e) What the plastic shear dissipated, at the nominal stress that does the work (inside an
+        // open crack the effective stress is far larger than what the particle carries): sigma : de_p.
+        if plastic_shear > 0.0 {
+            point.plastic_work += det_f * point.stress.contract(&plastic_deviator);
+        }
+    }
+
+    /// (d) of `update`: the crack band's damage from the effective stress just found, and the
+    /// nominal stress.
+    fn crack(&self, point: &mut MaterialPoint, strain_rate: f64, det_f: f64, band_width: f64) {
         let youngs_modulus = self.youngs_modulus();
+        let bound = max_eigenvalue_bound(&point.effective_stress) / youngs_modulus;
+        let below = |onset: f64| !(bound > point.tensile_history.max(onset) || point.tensile_damage > 0.0);
         if below(self.tensile_strength / youngs_modulus) {
             point.stress = point.effective_stress;
             return;
@@ -267,15 +334,30 @@ impl Concrete {
         let strength = self.tensile_strength * self.tensile_rate_factor(strain_rate);
         let onset = strength / youngs_modulus;
         if !below(onset) {
-            let (principal, _) = symmetric_eigen(strain);
-            let equivalent = principal.iter().copied().fold(0.0, f64::max);
+            let (principal, _) = symmetric_eigen(&point.effective_stress);
+            let equivalent = principal.iter().copied().fold(0.0, f64::max) / youngs_modulus;
             point.tensile_history = point.tensile_history.max(equivalent);
             let kappa = point.tensile_history;
             if kappa > onset {
                 let softening = self.softening_strain(band_width, strength);
                 let damage = 1.0 - (onset / kappa) * (-(kappa - onset) / softening).exp();
-                point.tensile_damage = point.tensile_damage.max(damage);
+                if damage > point.tensile_damage {
+                    // The energy release rate Y = 1/2 sigma+ : eps_e of the damage acting on the
+                    // tensile part of the effective stress, per unit current volume.
+                    let release = 0.5 * positive_part(&point.effective_stress).contract(&self.elastic_strain(point));
+                    point.fracture_work += det_f * release * (damage - point.tensile_damage);
+                    point.tensile_damage = damage;
+                }
             }
+        }
+        if point.tensile_history >= self.failure_strain(band_width) {
+            // An open crack: the band carries at most 1 % of f_t, and its effective stress keeps no
+            // tension either. Otherwise the opening would load it elastically without bound, and
+            // the compressive directions of a tension-dominated effective state escape HJC's
+            // surface, which yields only under a compressive effective pressure.
+            point.effective_stress = point.effective_stress - positive_part(&point.effective_stress);
+            point.stress = point.effective_stress;
+            return;
         }
         point.stress = if point.tensile_damage > 0.0 {
             point.effective_stress - positive_part(&point.effective_stress) * point.tensile_damage

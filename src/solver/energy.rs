@@ -23,6 +23,47 @@ pub struct EnergyLedger {
     pub boundary_work_j: f64,
     /// Total energy at t = 0.
     pub initial_j: f64,
+    /// What the internal energy, the contact work and the kinetic energy consist of.
+    pub partition: EnergyPartition,
+}
+
+/// The parts of the ledger's terms (J): where the energy taken from the projectile went. Not part of
+/// the balance, which the terms above close; `material_residual_j` is how far the material's own
+/// parts miss its internal energy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EnergyPartition {
+    /// Elastic energy stored in the material now.
+    pub strain_j: f64,
+    /// Dissipated in plastic shear, in compaction (the EOS's irreversible volume change), and in
+    /// cracking (the crack band's softening).
+    pub plastic_j: f64,
+    pub compaction_j: f64,
+    pub fracture_j: f64,
+    /// Work against the projectile's contact: its penalty spring, and friction on the rod.
+    pub rod_spring_j: f64,
+    pub rod_friction_j: f64,
+    /// Work against particle contact (debris and crack faces): the springs, the dashpots, friction.
+    pub particle_spring_j: f64,
+    pub particle_damping_j: f64,
+    pub particle_friction_j: f64,
+    /// Kinetic energy of the particles that have left the body (deleted: debris).
+    pub fragment_kinetic_j: f64,
+}
+
+impl EnergyPartition {
+    /// The internal energy less its parts: the error of integrating the material's books.
+    pub fn material_residual_j(&self, internal_j: f64) -> f64 {
+        internal_j - self.strain_j - self.plastic_j - self.compaction_j - self.fracture_j
+    }
+
+    /// The contact work of every kind.
+    pub fn contact_j(&self) -> f64 {
+        self.rod_spring_j
+            + self.rod_friction_j
+            + self.particle_spring_j
+            + self.particle_damping_j
+            + self.particle_friction_j
+    }
 }
 
 impl EnergyLedger {

@@ -38,7 +38,24 @@ pub struct ForceInputs<'a> {
     pub velocity: &'a [Vec3],
     pub deformation_gradient: &'a [Mat3],
     pub pk1_corrected: &'a [Mat3],
+    /// 1 - D per particle (the combined damage): the share of hourglass control it keeps.
+    pub undamaged: &'a [f64],
+    /// Equivalent plastic strain per particle, the hourglass control's switch to its viscous form.
+    pub plastic_strain: &'a [f64],
 }
+
+/// The largest rate of approach or separation a pair's viscous forms see, as a share of c0 (LAMMPS
+/// SMD's `pair_smd_tlsph.cpp`, `LimitDoubleMagnitude(delVdotDelR, 0.01 c0)`).
+pub const VISCOUS_RATE_LIMIT: f64 = 0.01;
+
+/// Above this equivalent plastic strain of either particle a pair's hourglass control is viscous
+/// (LAMMPS SMD's `pair_smd_tlsph.cpp`, after Ganzenmüller, CMAME 286 (2015) 87): a spring of the
+/// elastic modulus would resist plastic flow, which is not affine at the kernel's scale.
+pub const PLASTIC_HOURGLASS_STRAIN: f64 = 1e-3;
+
+/// The viscous hourglass form's least error |gamma| / r0 (LAMMPS SMD's, against instability when the
+/// error is near zero).
+pub const HOURGLASS_ERROR_FLOOR: f64 = 0.05;
 
 /// The force on one particle, with the non-physical parts kept apart for the energy ledger.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,10 +66,14 @@ pub struct ParticleForce {
     pub viscous: Vec3,
     /// Hourglass-control part (N).
     pub hourglass: Vec3,
-    /// Contact force from the projectile (N), included in `total`.
+    /// Contact force from the projectile (N), included in `total`, and its friction part.
     pub contact: Vec3,
-    /// Contact force from other particles (N, `collision`), included in `total`.
+    pub contact_friction: Vec3,
+    /// Contact force from other particles (N, `collision`), included in `total`, and its dashpot
+    /// and friction parts.
     pub collision: Vec3,
+    pub collision_damping: Vec3,
+    pub collision_friction: Vec3,
 }
 
 impl ParticleForce {
@@ -200,35 +221,69 @@ pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
         *t = -vol_ij * ((a[0] + b[0]) * g[0] + (a[1] + b[1]) * g[1] + (a[2] + b[2]) * g[2]);
     }
 
-    // Artificial viscosity in the LAMMPS SMD pair form, with the quadratic term made odd in the
-    // approach rate so that it damps separating pairs instead of pushing them apart, and without
-    // LAMMPS's clamp of the approach rate to 1 % of c0. Symmetric in i and j (the masses multiply
-    // first), so that the pair force is antisymmetric to the bit.
+    // LAMMPS SMD's mu_ij = H w / (r + 0.1 H), w = (x_ij . v_ij) / (r + 0.1 H) the pair's rate of
+    // approach (negative) or separation, limited to 1 % of c0 as LAMMPS limits it: the viscous
+    // stresses then stay below q1 rho0 c0 (0.01 c0) (H / (r + 0.1 H)), a small share of the
+    // material's strength, however fast the flow.
+    let (vi, vj) = (input.velocity[i], input.velocity[j]);
+    let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
+    let rate_limit = VISCOUS_RATE_LIMIT * c.wave_speed;
+    let w = ((dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft).clamp(-rate_limit, rate_limit);
+    let mu = h * w * inv_soft;
+    // W'(R), the reference kernel slope of the pair's viscous forms.
+    let slope = dw_over_r * row.r0[k];
+
+    // Artificial viscosity in the LAMMPS SMD pair form (Monaghan's), on approaching pairs only: it
+    // resists compression and shocks, and a pair that separates (a crack opening, spall) is not
+    // held back. Without LAMMPS's clamp of the approach rate to 1 % of c0. Symmetric in i and j (the
+    // masses multiply first), so that the pair force is antisymmetric to the bit.
     let mut viscous = [0.0; 3];
     if VISCOSITY {
-        let (vi, vj) = (input.velocity[i], input.velocity[j]);
-        let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-        let mu = h * (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft * inv_soft;
-        let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * mu.abs()) * mu / c.density;
-        let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * dw_over_r * row.r0[k] * inv_direction;
+        let approach = mu.min(0.0);
+        let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * approach.abs()) * approach / c.density;
+        let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * slope * inv_direction;
         viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
     }
 
-    // Hourglass control, elastic branch (Ganzenmüller, CMAME 286 (2015) 87): the error of the
-    // separation predicted by the mean F, projected on the pair, pushed back by a spring of
-    // stiffness alpha E. The projected error is capped at 10 % of the pair distance.
+    // Hourglass control (Ganzenmüller, CMAME 286 (2015) 87; LAMMPS SMD's two forms): gamma, the
+    // error of the separation predicted by the mean F, projected on the pair. Elastic pairs: pushed
+    // back by a spring of stiffness alpha E, the projected error capped at 10 % of the pair distance.
+    // Plastic pairs (PLASTIC_HOURGLASS_STRAIN): a viscosity alpha max(|gamma| / r0, 0.05) c0 that
+    // acts only while the error grows. Both scaled by (1 - D_i)(1 - D_j), as LAMMPS SMD scales them:
+    // by the crack damage alone, the viscous form resisted the crushed concrete's flow round a
+    // penetrating nose like an artificial viscosity of 0.5 (docs/MODEL.md).
     let mut hourglass = [0.0; 3];
     if HOURGLASS {
         let (fi, fj) = (&input.deformation_gradient[i].0, &input.deformation_gradient[j].0);
-        let mut projected = 0.0;
+        let (mut projected, mut error_squared) = (0.0, 0.0);
         for k in 0..3 {
             let (a, b) = (&fi[k], &fj[k]);
             let predicted = (a[0] + b[0]) * 0.5 * dx0[0] + (a[1] + b[1]) * 0.5 * dx0[1] + (a[2] + b[2]) * 0.5 * dx0[2];
-            projected += (predicted - dx[k]) * dx[k];
+            let gamma = predicted - dx[k];
+            projected += gamma * dx[k];
+            error_squared += gamma * gamma;
         }
-        let projected = (projected * inv_soft).clamp(-0.1 * r, 0.1 * r);
-        let magnitude =
-            -c.hourglass_alpha * c.youngs_modulus * vol_ij * row.hourglass_weight[k] * 0.5 * projected * inv_direction;
+        let intact = input.undamaged[i] * input.undamaged[j];
+        let plastic = input.plastic_strain[i].max(input.plastic_strain[j]) > PLASTIC_HOURGLASS_STRAIN;
+        let magnitude = if plastic {
+            if mu * projected < 0.0 {
+                let error = (error_squared.sqrt() / row.r0[k]).max(HOURGLASS_ERROR_FLOOR);
+                let pressure = -(error * (c.hourglass_alpha * c.wave_speed)) * mu / c.density;
+                intact * (bond * (input.mass[i] * input.mass[j]) * pressure * slope * inv_direction)
+            } else {
+                0.0
+            }
+        } else {
+            let projected = (projected * inv_soft).clamp(-0.1 * r, 0.1 * r);
+            intact
+                * (-c.hourglass_alpha
+                    * c.youngs_modulus
+                    * vol_ij
+                    * row.hourglass_weight[k]
+                    * 0.5
+                    * projected
+                    * inv_direction)
+        };
         hourglass = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
     }
     for a in 0..3 {

@@ -5,7 +5,7 @@
 
 use super::body::{Constraint, Numerics, Separation, Setup, StopRule};
 use super::collision::{CollisionLaw, Collisions};
-use super::energy::EnergyLedger;
+use super::energy::{EnergyLedger, EnergyPartition};
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
 use super::kinematics::lanes::{LANES, PointInputs, update_material_points};
@@ -14,7 +14,7 @@ use super::material::Material;
 use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
 use super::reference::{ReferencePairs, intact_bonds, shape_inverses, shape_matrix};
-use super::tensor::{Mat3, Vec3, dot, norm, scale, sub};
+use super::tensor::{Mat3, Vec3, dot, norm, scale, sub, symmetric_eigen};
 use super::tiles::PairTiles;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -39,6 +39,13 @@ pub const PARTICLE_FAILURE_DAMAGE: f64 = 0.99;
 /// stress through a nearly singular shape matrix, blew the coarse paper target up (energy error
 /// 85 % at 42 us); any fraction from 0.3 to 0.7 closes its balance to 0.04-0.05 %.
 pub const SEPARATED_BOND_FRACTION: f64 = 0.5;
+
+/// Under `Separation::Opening`, a particle whose remaining bonds span space more weakly than this
+/// share of the weakest neighbourhood of the intact body (the smallest eigenvalue of the shape
+/// matrix K_i, which is smallest at the block's corners) is debris: its gradient would rest on
+/// fewer and flatter partners than any particle the run starts with. A fragment's corner as good as
+/// the block's own stays; a particle left on a sheet or a thread of bonds goes.
+pub const DETACHED_SUPPORT_FRACTION: f64 = 0.5;
 
 /// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
 pub const DET_F_MIN: f64 = 0.2;
@@ -181,7 +188,9 @@ pub struct Deletions {
     pub failed: usize,
     /// The remaining bonds no longer span space (singular shape matrix).
     pub degenerate: usize,
-    /// `Separation::Stretch` cut more than half of the particle's reference bonds.
+    /// Cut off by its cut bonds: under `Separation::Stretch` more than half of the particle's
+    /// reference bonds went, under `Opening` its remaining bonds span space too weakly
+    /// (DETACHED_SUPPORT_FRACTION).
     pub separated: usize,
 }
 
@@ -200,6 +209,11 @@ pub struct Simulation {
     // State.
     /// Bond weights s_ij = 1 - max(D_i, D_j) per directed pair, row by row; 0 once deleted.
     bonds: Vec<Vec<f64>>,
+    /// Per directed pair, as `bonds`: the distance of a pair whose bond went with a deleted particle,
+    /// at that moment (infinite otherwise). Its contact touches from there: a pair cut while
+    /// compressed starts its contact free of stress instead of with the penalty spring's energy of
+    /// an overlap the continuum had compacted plastically.
+    cut_distance: Vec<Vec<f64>>,
     /// Both passes' pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows.
     tiles: Option<PairTiles>,
     /// Per particle: its bond row changed since the lanes last read it.
@@ -236,6 +250,13 @@ pub struct Simulation {
     crack_band: Vec<f64>,
     /// Per particle, the bond stretch at which `Separation::Stretch` cuts a bond (infinite otherwise).
     failure_strain: Vec<f64>,
+    /// Per particle, the quasi-static tensile strength f_t (Pa; infinite for an elastic body), the
+    /// scale of the confinement that keeps an open crack's bonds under `Separation::Opening`.
+    tensile_strength: Vec<f64>,
+    /// Per particle, the wave speed of the hourglass springs alone (m/s; `hourglass_wave_speeds`).
+    hourglass_speed: Vec<f64>,
+    /// The least support a particle may keep under `Separation::Opening` (DETACHED_SUPPORT_FRACTION).
+    support_floor: f64,
     /// Strength factor of each particle (the heterogeneity's strength channel).
     strength_factor: Vec<f64>,
     deformation_gradient: Vec<Mat3>,
@@ -243,11 +264,14 @@ pub struct Simulation {
     /// without a polar decomposition (the particle is deleted).
     det_f: Vec<f64>,
     pk1_corrected: Vec<Mat3>,
+    /// 1 - D and the equivalent plastic strain per particle, from pass 1, for hourglass control.
+    undamaged: Vec<f64>,
+    plastic_strain: Vec<f64>,
     /// Forces on the constrained particles at the start of the step (reused buffer).
     boundary_force_buffer: Vec<Vec3>,
     viscous_energy: Vec<f64>,
     hourglass_energy: Vec<f64>,
-    contact_energy: Vec<f64>,
+    contact_energy: Vec<ContactWork>,
     projectile: Option<ProjectileState>,
     boundary_work: f64,
     initial_energy: f64,
@@ -274,12 +298,9 @@ impl Simulation {
         let neighbours = NeighbourList::build(&body.position, kernel.support());
         let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
         let bonds = intact_bonds(&pairs);
-        // The lanes read a pair's bond weight from either of its rows. `Separation::Stretch` can leave
-        // the two rows apart for a step (a particle deleted as degenerate keeps its row while its
-        // partners cut theirs), so it keeps the scatter, which reads the upper row.
-        let tiles = (numerics.separation != Separation::Stretch)
-            .then(|| PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume))
-            .flatten();
+        // The lanes read a pair's bond weight from either of its rows: every bond update keeps the
+        // two rows equal (`rebuild_shape_inverses` cuts a degenerate particle's bonds at once).
+        let tiles = PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume);
         let shape_inverse = shape_inverses(&pairs, &bonds, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
         let mut fastest = body
@@ -308,11 +329,28 @@ impl Simulation {
             }
         }
         let failure_strain = match (&material, numerics.separation) {
-            (Material::Concrete(c), Separation::Stretch) => {
+            (Material::Concrete(c), Separation::Stretch | Separation::Opening) => {
                 (0..n).map(|i| c.scaled(body.strength_factor[i]).failure_strain(crack_band[i])).collect()
             }
             _ => vec![f64::INFINITY; n],
         };
+        let tensile_strength = match &material {
+            Material::Concrete(c) => body.strength_factor.iter().map(|s| c.tensile_strength * s).collect(),
+            Material::LinearElastic(_) => vec![f64::INFINITY; n],
+        };
+        let hourglass_speed = hourglass_wave_speeds(
+            &pairs,
+            &body.mass,
+            &body.volume,
+            body.spacing,
+            numerics.hourglass_alpha * material.elastic().youngs_modulus(),
+            kernel.support(),
+        );
+        let support_floor = DETACHED_SUPPORT_FRACTION
+            * (0..n)
+                .into_par_iter()
+                .map(|i| smallest_support(&shape_matrix(pairs.of(i), &bonds[i], &body.volume)))
+                .reduce(|| f64::INFINITY, f64::min);
         let counts = (0..n).map(|i| neighbours.of(i).len());
         let discretisation = Discretisation {
             particles: n,
@@ -348,6 +386,7 @@ impl Simulation {
             shape_inverse,
             tiles,
             stale_bond_rows: vec![true; n],
+            cut_distance: bonds.iter().map(|row| vec![f64::INFINITY; row.len()]).collect(),
             bonds,
             active: vec![true; n],
             bonded_damage: vec![0.0; n],
@@ -366,14 +405,19 @@ impl Simulation {
             material_point: vec![MaterialPoint::default(); n],
             crack_band,
             failure_strain,
+            tensile_strength,
+            hourglass_speed,
+            support_floor,
             strength_factor: body.strength_factor,
             deformation_gradient: vec![Mat3::IDENTITY; n],
             det_f: vec![1.0; n],
             pk1_corrected: vec![Mat3::ZERO; n],
+            undamaged: vec![1.0; n],
+            plastic_strain: vec![0.0; n],
             boundary_force_buffer: Vec::new(),
             viscous_energy: vec![0.0; n],
             hourglass_energy: vec![0.0; n],
-            contact_energy: vec![0.0; n],
+            contact_energy: vec![ContactWork::default(); n],
             projectile: projectile.map(|(body, contact)| ProjectileState {
                 body,
                 contact,
@@ -470,9 +514,24 @@ impl Simulation {
 
     /// The time step for the current state: the CFL limit C H / (c_max + |v|_max), with the
     /// projectile's speed counted in |v|_max, and at most half a radian of the penalty spring's
-    /// oscillation (12 steps a period).
+    /// oscillation (12 steps a period). c_max is the largest over the body's particles of
+    /// sqrt(c_t^2 + c_hg^2): c_t from the particle's tangent stiffness (the EOS's dense branch is
+    /// five times stiffer than its elastic one for HJC's constants) and c_hg from its hourglass
+    /// springs (`hourglass_wave_speeds`); stiffnesses acting on one mass add, and so do their
+    /// squared frequencies.
     pub fn stable_time_step(&self) -> f64 {
-        let max_det_f = self.det_f.par_iter().copied().reduce(|| 0.0, f64::max);
+        let (material, points, det_f, active, hourglass) =
+            (&self.material, &self.material_point, &self.det_f, &self.active, &self.hourglass_speed);
+        let fastest_wave = (0..points.len())
+            .into_par_iter()
+            .map(|i| {
+                if !active[i] {
+                    return 0.0;
+                }
+                let c = material.wave_speed_of(&points[i], det_f[i]);
+                (c * c + hourglass[i] * hourglass[i]).sqrt()
+            })
+            .reduce(|| 0.0, f64::max);
         let mut max_speed = self.max_speed();
         // Particle contact limits the step once loose particles exist (those of the last step: a bond
         // that breaks in this step's update is seen by the next step's, as the CFL sees last step's F).
@@ -481,8 +540,7 @@ impl Simulation {
             max_speed = max_speed.max(dot(p.body.velocity, p.body.velocity).sqrt());
             contact_limit = contact_limit.min(0.5 / p.contact.frequency());
         }
-        let cfl = self.numerics.dt_safety * self.constants.support
-            / (self.material.elastic().wave_speed_at(max_det_f) + max_speed);
+        let cfl = self.numerics.dt_safety * self.constants.support / (fastest_wave + max_speed);
         cfl.min(contact_limit)
     }
 
@@ -667,7 +725,8 @@ impl Simulation {
     fn update_bonds(&mut self) {
         match self.numerics.separation {
             Separation::Damage => {}
-            Separation::Stretch => return self.cut_stretched_bonds(),
+            Separation::Stretch => return self.cut_stretched_bonds(false),
+            Separation::Opening => return self.cut_stretched_bonds(true),
             Separation::Never => return, // bonds change only where a particle is deleted (`detach_deleted`)
         }
         for (i, point) in self.material_point.iter().enumerate() {
@@ -729,24 +788,105 @@ impl Simulation {
         self.rebuild_shape_inverses();
     }
 
-    /// `Separation::Stretch`: cuts every bond whose stretch |x_ij| / |X_ij| - 1 reached the smaller
-    /// failure strain of its two particles. Both rows of a pair see the same numbers, so a bond goes
-    /// from both at once. A particle left with fewer than SEPARATED_BOND_FRACTION of its bonds is
-    /// deleted, and its remaining bonds go with it.
-    fn cut_stretched_bonds(&mut self) {
+    /// `Separation::Stretch` and `Opening`: cuts every bond whose stretch ln(|x_ij| / |X_ij|) reached
+    /// the smaller failure strain of its two particles; under `Opening` only where the material has
+    /// opened across it and nothing holds it shut: the crack band of i or j has reached its failure
+    /// strain (it carries at most 1 % of f_t), and the pair's mean nominal pressure is at most the
+    /// weaker particle's f_t. Radially cracked concrete around a penetrator keeps its bonds: its open
+    /// cracks carry no hoop stress and its wedges the radial compression (the cracked zone of
+    /// cavity-expansion theory). Under `Opening` a bond through the projectile goes too. Both rows
+    /// of a pair see the same numbers, so a bond goes from both at once. A particle cut off goes
+    /// as debris (SEPARATED_BOND_FRACTION, DETACHED_SUPPORT_FRACTION), and its remaining bonds go
+    /// with it.
+    fn cut_stretched_bonds(&mut self, opening: bool) {
         let (pairs, x, limit, active) = (&self.pairs, &self.position, &self.failure_strain, &self.active);
+        let points = &self.material_point;
+        // The projectile displaces the material it occupies: no bond passes through it. A bond does
+        // when a point of it lies inside the projectile by more than a quarter spacing beyond its
+        // ends (which the penalty contact lets in a little): more than the sagitta of a chord between
+        // neighbours on the rod's surface (dx^2 / 8a, an eighth of a spacing for a rod radius a of
+        // one spacing), and nothing for particles pressed flat on a flat face.
+        let rod = self.projectile.filter(|_| opening).map(|p| {
+            let (lower, upper) = contact_box(&p);
+            let reach = self.constants.support;
+            (p.body, lower.map(|v| v - reach), upper.map(|v| v + reach), 0.25 * self.discretisation.spacing_m)
+        });
+        // Whether a particle may have a bond through the rod: within the contact box, widened by the
+        // support.
+        let near = |k: usize| {
+            rod.is_some_and(|(_, lower, upper, _)| (0..3).all(|a| x[k][a] >= lower[a] && x[k][a] <= upper[a]))
+        };
+        // The points w a + (1 - w) b for w = 3/4, 1/2, 1/4: the same bits whichever end is a (the
+        // sums commute), so both rows of a pair, and mirrored pairs, agree. A point outside the rod's
+        // bounding cylinder is outside the rod: only the others need its distance.
+        let through_rod = |lo: usize, hi: usize| {
+            rod.is_some_and(|(body, _, _, margin)| {
+                let (a, b) = (x[lo], x[hi]);
+                let (shape, tip, axis) = (&body.shape, body.tip, body.axis);
+                let in_cylinder = |p: Vec3| {
+                    let d = sub(p, tip);
+                    let behind = -dot(d, axis);
+                    let radial = [0, 1, 2].map(|k| d[k] + behind * axis[k]);
+                    (0.0..=shape.length).contains(&behind) && dot(radial, radial) < shape.radius * shape.radius
+                };
+                let depth = |p: Vec3| shape.surface_point(tip, axis, p).distance;
+                let mut ends = None;
+                [(0.75, 0.25), (0.5, 0.5), (0.25, 0.75)].iter().any(|&(wa, wb)| {
+                    let p = [0, 1, 2].map(|k| wa * a[k] + wb * b[k]);
+                    in_cylinder(p) && depth(p) < *ends.get_or_insert_with(|| depth(a).min(depth(b)).min(0.0)) - margin
+                })
+            })
+        };
+        // A crack band that has reached its failure strain: it carries at most 1 % of f_t.
+        let open: Vec<bool> =
+            (0..points.len()).into_par_iter().map(|k| points[k].tensile_history >= limit[k]).collect();
+        let near: Vec<bool> = (0..points.len()).into_par_iter().map(near).collect();
+        // Held shut: the pair's mean nominal pressure, the lower particle's term first so that both
+        // rows see the same sum, beyond the weaker particle's f_t. An open crack band carries (almost)
+        // no tension, so what is left is the pressure closing it; below f_t it is the noise of a
+        // released fragment (a decision on a sign at zero broke the symmetry of centred impacts).
+        let strength = &self.tensile_strength;
+        let confined = |lo: usize, hi: usize| {
+            -(points[lo].stress.trace() + points[hi].stress.trace()) / 6.0 > strength[lo].min(strength[hi])
+        };
+        // Under `Opening` only the rows of an open or near particle, or of a partner of one, can lose
+        // a bond (both rows of such a pair are visited).
+        let mut visit = vec![!opening; points.len()];
+        if opening {
+            for k in (0..points.len()).filter(|&k| open[k] || near[k]) {
+                visit[k] = true;
+                for &j in pairs.of(k).partner {
+                    visit[j as usize] = true;
+                }
+            }
+        }
         (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
             |(i, (row, row_changed, loose))| {
                 *row_changed = false;
-                if !active[i] {
+                if !(active[i] && visit[i]) {
                     return;
                 }
                 let pairs = pairs.of(i);
                 for ((bond, &j), &r0) in row.iter_mut().zip(pairs.partner).zip(pairs.r0) {
                     let j = j as usize;
-                    let longest = r0 * (1.0 + limit[i].min(limit[j]));
-                    let dx = sub(x[j], x[i]);
-                    if *bond != 0.0 && dot(dx, dx) >= longest * longest {
+                    if *bond == 0.0 {
+                        continue;
+                    }
+                    let (lo, hi) = (i.min(j), i.max(j));
+                    // The failure strain is a logarithmic one (the crack band's equivalent strain is
+                    // the effective stress over E, which integrates the log strain rate).
+                    let stretched = || {
+                        let longest = r0 * limit[i].min(limit[j]).exp();
+                        let dx = sub(x[j], x[i]);
+                        dot(dx, dx) >= longest * longest
+                    };
+                    let cut = if opening {
+                        (near[lo] || near[hi]) && through_rod(lo, hi)
+                            || (open[lo] || open[hi]) && stretched() && !confined(lo, hi)
+                    } else {
+                        stretched()
+                    };
+                    if cut {
                         *bond = 0.0;
                         *row_changed = true;
                         *loose = true;
@@ -759,8 +899,13 @@ impl Simulation {
             let mut separated = false;
             for (i, row) in self.bonds.iter().enumerate() {
                 if self.row_changed[i] && self.active[i] {
-                    let intact = row.iter().filter(|&&s| s > 0.0).count();
-                    if (intact as f64) < SEPARATED_BOND_FRACTION * row.len() as f64 {
+                    let detached = if opening {
+                        smallest_support(&shape_matrix(self.pairs.of(i), row, &self.volume)) < self.support_floor
+                    } else {
+                        let intact = row.iter().filter(|&&s| s > 0.0).count();
+                        (intact as f64) < SEPARATED_BOND_FRACTION * row.len() as f64
+                    };
+                    if detached {
                         self.deletions.separated += 1;
                         self.active[i] = false;
                         self.pk1_corrected[i] = Mat3::ZERO;
@@ -787,54 +932,66 @@ impl Simulation {
     /// Cuts every bond of a deleted particle, flagging the rows it changes (and leaving the other
     /// flags as they are).
     fn cut_bonds_of_deleted(&mut self) {
-        let active = &self.active;
-        let pairs = &self.pairs;
-        (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
-            |(i, (row, row_changed, loose))| {
-                for (bond, &j) in row.iter_mut().zip(pairs.of(i).partner) {
-                    if *bond != 0.0 && !(active[i] && active[j as usize]) {
+        let (active, pairs, x) = (&self.active, &self.pairs, &self.position);
+        (&mut self.bonds, &mut self.cut_distance, &mut self.row_changed, &mut self.loose)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (row, cut_at, row_changed, loose))| {
+                for ((bond, cut_at), &j) in row.iter_mut().zip(cut_at.iter_mut()).zip(pairs.of(i).partner) {
+                    let j = j as usize;
+                    if *bond != 0.0 && !(active[i] && active[j]) {
                         *bond = 0.0;
+                        *cut_at = norm(sub(x[j], x[i]));
                         *row_changed = true;
                         *loose = true;
                     }
                 }
-            },
-        );
+            });
     }
 
     /// Rebuilds the shape inverses of the rows flagged in `row_changed` and deletes a particle whose
-    /// remaining bonds no longer span space.
+    /// remaining bonds no longer span space. Its bonds go at once, so that both rows of every pair
+    /// always hold the same weight (the lanes read either), which may leave a neighbour degenerate in
+    /// turn.
     fn rebuild_shape_inverses(&mut self) {
-        // Every change of the bonds passes here, with its rows flagged.
-        for (stale, &changed) in self.stale_bond_rows.iter_mut().zip(&self.row_changed) {
-            *stale |= changed;
-        }
-        if !self.numerics.gradient_correction {
-            return;
-        }
-        // Rebuild in place; the flag is reused to mark the rows left singular.
-        let (pairs, bonds, volume, active) = (&self.pairs, &self.bonds, &self.volume, &self.active);
-        (&mut self.shape_inverse, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (b, flag))| {
-            if !(*flag && active[i]) {
-                *flag = false;
+        loop {
+            // Every change of the bonds passes here, with its rows flagged.
+            for (stale, &changed) in self.stale_bond_rows.iter_mut().zip(&self.row_changed) {
+                *stale |= changed;
+            }
+            if !self.numerics.gradient_correction {
                 return;
             }
-            match shape_matrix(pairs.of(i), &bonds[i], volume).inverse() {
-                Some(inverse) => {
-                    *b = inverse;
+            // Rebuild in place; the flag is reused to mark the rows left singular.
+            let (pairs, bonds, volume, active) = (&self.pairs, &self.bonds, &self.volume, &self.active);
+            (&mut self.shape_inverse, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (b, flag))| {
+                if !(*flag && active[i]) {
                     *flag = false;
+                    return;
                 }
-                None => *flag = true,
+                match shape_matrix(pairs.of(i), &bonds[i], volume).inverse() {
+                    Some(inverse) => {
+                        *b = inverse;
+                        *flag = false;
+                    }
+                    None => *flag = true,
+                }
+            });
+            let mut degenerate = false;
+            for i in 0..self.active.len() {
+                if self.row_changed[i] {
+                    self.deletions.degenerate += 1;
+                    self.loose[i] = true;
+                    self.active[i] = false;
+                    self.pk1_corrected[i] = Mat3::ZERO;
+                    degenerate = true;
+                }
             }
-        });
-        for i in 0..self.active.len() {
-            if self.row_changed[i] {
-                self.deletions.degenerate += 1;
-                // Its bonds go in the next bond update; it is loose from now.
-                self.loose[i] = true;
-                self.active[i] = false;
-                self.pk1_corrected[i] = Mat3::ZERO;
+            if !degenerate {
+                return;
             }
+            self.row_changed.fill(false);
+            self.cut_bonds_of_deleted();
         }
     }
 
@@ -890,6 +1047,12 @@ impl Simulation {
                     };
                 }
             });
+        (&mut self.undamaged, &mut self.plastic_strain, &self.material_point).into_par_iter().for_each(
+            |(intact, plastic, point)| {
+                *intact = 1.0 - point.damage();
+                *plastic = point.plastic_strain;
+            },
+        );
     }
 
     /// Pass 2: pair forces, contact, and the energy that viscosity, hourglass control and contact
@@ -904,6 +1067,8 @@ impl Simulation {
             velocity: &self.velocity_estimate,
             deformation_gradient: &self.deformation_gradient,
             pk1_corrected: &self.pk1_corrected,
+            undamaged: &self.undamaged,
+            plastic_strain: &self.plastic_strain,
         };
         let started = Instant::now();
         match &mut self.tiles {
@@ -931,20 +1096,27 @@ impl Simulation {
                 if let Some((p, (lower, upper))) = &contact {
                     if (0..3).all(|a| x[i][a] >= lower[a] && x[i][a] <= upper[a]) {
                         let surface = p.body.shape.surface_point(p.body.tip, p.body.axis, x[i]);
-                        new.contact = p.contact.force(surface, mass[i], sub(v_est[i], p.velocity_estimate));
+                        (new.contact, new.contact_friction) =
+                            p.contact.force_parts(surface, mass[i], sub(v_est[i], p.velocity_estimate));
                         new.total = [0, 1, 2].map(|a| new.total[a] + new.contact[a]);
                     }
                     relative_drift = sub(relative_drift, scale(dt, p.body.velocity));
                 }
                 let dx = scale(dt, v_half[i]);
-                let mean = |old: Vec3, new: Vec3| [0, 1, 2].map(|a| 0.5 * (old[a] + new[a]));
+                // The work of a force over the drift, trapezoidal in time.
+                let work = |old: Vec3, new: Vec3, drift: Vec3| -dot([0, 1, 2].map(|a| 0.5 * (old[a] + new[a])), drift);
+                let spring = |f: &ParticleForce| sub(sub(f.collision, f.collision_damping), f.collision_friction);
                 if new.collision != [0.0; 3] || force.collision != [0.0; 3] {
                     new.total = [0, 1, 2].map(|a| new.total[a] + new.collision[a]);
-                    *e_contact -= dot(mean(force.collision, new.collision), dx);
+                    e_contact.particle_spring += work(spring(force), spring(new), dx);
+                    e_contact.particle_damping += work(force.collision_damping, new.collision_damping, dx);
+                    e_contact.particle_friction += work(force.collision_friction, new.collision_friction, dx);
                 }
-                *e_visc -= dot(mean(force.viscous, new.viscous), dx);
-                *e_hg -= dot(mean(force.hourglass, new.hourglass), dx);
-                *e_contact -= dot(mean(force.contact, new.contact), relative_drift);
+                *e_visc += work(force.viscous, new.viscous, dx);
+                *e_hg += work(force.hourglass, new.hourglass, dx);
+                let rod_spring = |f: &ParticleForce| sub(f.contact, f.contact_friction);
+                e_contact.rod_spring += work(rod_spring(force), rod_spring(new), relative_drift);
+                e_contact.rod_friction += work(force.contact_friction, new.contact_friction, relative_drift);
             });
         std::mem::swap(&mut self.force, &mut self.new_force);
         self.phase_times.contact_s += paired.elapsed().as_secs_f64();
@@ -965,11 +1137,16 @@ impl Simulation {
         let (x, x0, v, mass) = (&self.position, self.pairs.reference(), &self.velocity_estimate, &self.mass);
         for &(a, b) in &self.collisions.pairs {
             let (a, b) = (a as usize, b as usize);
-            let touch = law.touch_distance(sub(x0[b], x0[a]));
-            let f = law.force(sub(x[b], x[a]), sub(v[b], v[a]), mass[a], mass[b], touch);
-            for (k, component) in f.iter().enumerate() {
-                self.new_force[a].collision[k] += component;
-                self.new_force[b].collision[k] -= component;
+            let cut_at = pairs.of(a).find(b).map_or(f64::INFINITY, |k| self.cut_distance[a][k]);
+            let touch = law.touch_distance(sub(x0[b], x0[a])).min(cut_at);
+            let f = law.force_parts(sub(x[b], x[a]), sub(v[b], v[a]), mass[a], mass[b], touch);
+            for (particle, sign) in [(a, 1.0), (b, -1.0)] {
+                let on = &mut self.new_force[particle];
+                for k in 0..3 {
+                    on.collision[k] += sign * f.total[k];
+                    on.collision_damping[k] += sign * f.damping[k];
+                    on.collision_friction[k] += sign * f.friction[k];
+                }
             }
         }
     }
@@ -979,16 +1156,42 @@ impl Simulation {
     }
 
     pub fn energy(&self) -> EnergyLedger {
+        let partition = self.energy_partition();
         EnergyLedger {
             kinetic_j: self.kinetic_energy(),
             projectile_kinetic_j: self.projectile_kinetic_energy(),
-            contact_j: self.contact_energy.iter().sum(),
+            contact_j: partition.contact_j(),
+            partition,
             internal_j: self.material_point.iter().map(|p| p.internal_energy).sum(),
             viscous_j: self.viscous_energy.iter().sum(),
             hourglass_j: self.hourglass_energy.iter().sum(),
             boundary_work_j: self.boundary_work,
             initial_j: self.initial_energy,
         }
+    }
+
+    /// The parts of the ledger's terms, summed in particle order.
+    fn energy_partition(&self) -> EnergyPartition {
+        let mut p = EnergyPartition::default();
+        for (i, point) in self.material_point.iter().enumerate() {
+            let volume = self.volume[i];
+            // A deleted particle keeps the strain energy it had (its internal energy stays booked).
+            p.strain_j += volume * self.material.strain_energy_density(point, self.det_f[i]);
+            if !self.active[i] {
+                let v = self.velocity[i];
+                p.fragment_kinetic_j += 0.5 * self.mass[i] * dot(v, v);
+            }
+            p.plastic_j += volume * point.plastic_work;
+            p.compaction_j += volume * point.compaction_work;
+            p.fracture_j += volume * point.fracture_work;
+            let c = &self.contact_energy[i];
+            p.rod_spring_j += c.rod_spring;
+            p.rod_friction_j += c.rod_friction;
+            p.particle_spring_j += c.particle_spring;
+            p.particle_damping_j += c.particle_damping;
+            p.particle_friction_j += c.particle_friction;
+        }
+        p
     }
 
     /// Σ m v over the particles plus M V of the projectile (kg m/s).
@@ -1157,6 +1360,56 @@ impl Simulation {
             history,
         }
     }
+}
+
+/// The smallest eigenvalue of a shape matrix K_i (symmetric): how well the particle's bonds span
+/// space in their weakest direction.
+fn smallest_support(shape: &Mat3) -> f64 {
+    let (values, _) = symmetric_eigen(&shape.symmetric_part());
+    values.into_iter().fold(f64::INFINITY, f64::min)
+}
+
+/// The work one particle has done against contact forces, by kind (J).
+#[derive(Clone, Copy, Debug, Default)]
+struct ContactWork {
+    rod_spring: f64,
+    rod_friction: f64,
+    particle_spring: f64,
+    particle_damping: f64,
+    particle_friction: f64,
+}
+
+/// Per particle, the wave speed c_hg = (dx / 2) omega of a chain of spacing dx whose highest
+/// frequency is that of the particle's elastic hourglass springs (m/s), so that the CFL limit counts
+/// them as it counts the stress. omega^2 = 2 sum_j k_ij / m_i bounds the springs' highest frequency
+/// (Gershgorin; exact for a chain), with k_ij = 1/2 alpha E V_i V_j W R^2 / ((R^2 + 0.01 H^2)
+/// (R + 0.1 H)(R + 0.01 H)) the elastic form's force per unit of projected error at the reference
+/// distance R (`forces::pair_force`). `stiffness` is alpha E.
+fn hourglass_wave_speeds(
+    pairs: &ReferencePairs,
+    mass: &[f64],
+    volume: &[f64],
+    spacing: f64,
+    stiffness: f64,
+    support: f64,
+) -> Vec<f64> {
+    (0..mass.len())
+        .into_par_iter()
+        .map(|i| {
+            let row = pairs.of(i);
+            let springs: f64 = row
+                .partner
+                .iter()
+                .zip(row.hourglass_weight)
+                .zip(row.r0)
+                .map(|((&j, &weight), &r)| {
+                    0.5 * stiffness * volume[i] * volume[j as usize] * weight * r * r
+                        / ((r + 0.1 * support) * (r + 0.01 * support))
+                })
+                .sum();
+            0.5 * spacing * (2.0 * springs / mass[i]).sqrt()
+        })
+        .collect()
 }
 
 /// The axis-aligned box outside which no particle can touch the projectile: the tip and the rear

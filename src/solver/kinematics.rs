@@ -114,7 +114,11 @@ pub struct MaterialPoint {
     pub effective_stress: Mat3,
     /// Internal (stress) energy of the particle (J), integrated from the stress power.
     pub internal_energy: f64,
-    /// Volumetric strain mu = rho/rho0 - 1 at the last update, and its largest value so far.
+    /// ln J integrated from the rate of deformation, the EOS's measure of the volume: unlike det F it
+    /// does not jump when a particle's bonds change (which would book a compaction the stress power
+    /// never did).
+    pub log_volume: f64,
+    /// Volumetric strain mu = rho/rho0 - 1 = 1/J - 1 at the last update, and its largest value so far.
     pub volumetric_strain: f64,
     pub max_compression: f64,
     /// Equivalent plastic strain.
@@ -124,6 +128,14 @@ pub struct MaterialPoint {
     pub tensile_damage: f64,
     /// Largest equivalent tensile strain so far (the crack band's history variable).
     pub tensile_history: f64,
+    /// The work the material has dissipated, per unit reference volume (J/m^3): in plastic shear
+    /// (sigma_y times the equivalent plastic strain), in compaction (the pressure times the plastic
+    /// part of mu, J^2 p dmu_p), and in cracking (the crack band's energy release rate times the
+    /// growth of D_t). With the elastic energy (`Material::strain_energy_density`) they make up the
+    /// internal energy, up to the integration's error.
+    pub plastic_work: f64,
+    pub compaction_work: f64,
+    pub fracture_work: f64,
 }
 
 impl MaterialPoint {
@@ -160,7 +172,7 @@ pub fn update_material_point(
 ) -> StressState {
     // A non-finite F means the state itself diverged (NaN); a finite F without a polar decomposition
     // is an inverted particle, reported through its det F (<= 0) so that it is deleted.
-    let Some((rotation, stretch, f_inv)) = f.polar_decomposition_and_inverse() else {
+    let Some((rotation, _, f_inv)) = f.polar_decomposition_and_inverse() else {
         let det_f = if f.is_finite() { f.determinant().min(0.0) } else { f64::NAN };
         return StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
     };
@@ -168,7 +180,7 @@ pub fn update_material_point(
     let velocity_gradient = f_rate.matmul(&f_inv);
     let rate = rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&rotation);
     let old_stress = point.stress;
-    material.update(point, &(stretch - Mat3::IDENTITY), &rate, det_f, dt, band_width, strength);
+    material.update(point, &rate, det_f, dt, band_width, strength);
     point.internal_energy += dt * det_f * reference_volume * ((old_stress + point.stress) * 0.5).contract(&rate);
     let cauchy = rotation.matmul(&point.stress).matmul(&rotation.transpose());
     let pk1 = cauchy.matmul(&f_inv.transpose()) * det_f;

@@ -24,26 +24,42 @@ impl Material {
         }
     }
 
-    /// Advances one particle's stress over dt; `strain` is U - I, `rate` the unrotated rate of
-    /// deformation, `band_width` the crack-band width (m), `strength` the particle's strength factor.
-    #[allow(clippy::too_many_arguments)] // one particle's inputs, each a different field
-    pub fn update(
-        &self,
-        point: &mut MaterialPoint,
-        strain: &Mat3,
-        rate: &Mat3,
-        det_f: f64,
-        dt: f64,
-        band_width: f64,
-        strength: f64,
-    ) {
+    /// The longitudinal wave speed of a particle in its state (m/s): sqrt((K_t + 4G/3) J / rho0),
+    /// with K_t the EOS's stiffest slope from the state (`Concrete::tangent_bulk_modulus`; K for
+    /// the linear law), and J = det F, so that rho = rho0 / J.
+    pub fn wave_speed_of(&self, point: &MaterialPoint, det_f: f64) -> f64 {
+        let (bulk, shear, density) = match self {
+            Material::LinearElastic(e) => (e.bulk_modulus, e.shear_modulus, e.density),
+            Material::Concrete(c) => {
+                (c.tangent_bulk_modulus(point.volumetric_strain, point.max_compression), c.shear_modulus, c.density)
+            }
+        };
+        ((bulk + 4.0 / 3.0 * shear) * det_f / density).sqrt()
+    }
+
+    /// The elastic energy a particle stores per unit reference volume (J/m^3).
+    pub fn strain_energy_density(&self, point: &MaterialPoint, det_f: f64) -> f64 {
+        match self {
+            Material::LinearElastic(e) => {
+                let sigma = &point.stress;
+                let strain =
+                    sigma.deviator() * (0.5 / e.shear_modulus) + Mat3::diagonal(sigma.trace() / (9.0 * e.bulk_modulus));
+                0.5 * det_f * sigma.contract(&strain)
+            }
+            Material::Concrete(c) => c.strain_energy_density(point, det_f),
+        }
+    }
+
+    /// Advances one particle's stress over dt; `rate` is the unrotated rate of deformation,
+    /// `band_width` the crack-band width (m), `strength` the particle's strength factor.
+    pub fn update(&self, point: &mut MaterialPoint, rate: &Mat3, det_f: f64, dt: f64, band_width: f64, strength: f64) {
         match self {
             Material::LinearElastic(e) => {
                 point.stress = e.update_stress(&point.stress, rate, dt);
                 point.effective_stress = point.stress;
             }
-            Material::Concrete(c) if strength == 1.0 => c.update(point, strain, rate, det_f, dt, band_width),
-            Material::Concrete(c) => c.scaled(strength).update(point, strain, rate, det_f, dt, band_width),
+            Material::Concrete(c) if strength == 1.0 => c.update(point, rate, det_f, dt, band_width),
+            Material::Concrete(c) => c.scaled(strength).update(point, rate, det_f, dt, band_width),
         }
     }
 }

@@ -195,17 +195,23 @@ impl ContactLaw {
     /// The contact force on a particle of mass `mass` at `x` moving at `v` (N), with the
     /// projectile's surface point for that position; zero when not touching.
     pub fn force(&self, surface: SurfacePoint, mass: f64, relative_velocity: Vec3) -> Vec3 {
+        self.force_parts(surface, mass, relative_velocity).0
+    }
+
+    /// `force`, and its friction part (N), which the energy ledger books apart from the spring's.
+    pub fn force_parts(&self, surface: SurfacePoint, mass: f64, relative_velocity: Vec3) -> (Vec3, Vec3) {
         let overlap = self.particle_radius - surface.distance;
         if overlap <= 0.0 {
-            return [0.0; 3];
+            return ([0.0; 3], [0.0; 3]);
         }
         let normal_force = self.stiffness * (mass / self.reference_mass) * overlap * surface.gradient_weight;
-        let mut f = scale(normal_force, surface.normal);
+        let f = scale(normal_force, surface.normal);
         if self.friction > 0.0 {
             let slip = sub(relative_velocity, scale(dot(relative_velocity, surface.normal), surface.normal));
             let speed = norm(slip).max(Self::SLIP_REGULARISATION_M_S);
-            f = sub(f, scale(self.friction * normal_force / speed, slip));
+            let friction = scale(-(self.friction * normal_force / speed), slip);
+            return (add(f, friction), friction);
         }
-        f
+        (f, [0.0; 3])
     }
 }

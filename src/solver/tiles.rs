@@ -13,7 +13,10 @@
 //! (tile blocks, then the cross pairs in row order), whatever the thread count or the vector width
 //! of the machine. Pass 1's order is given in `gradient`.
 
-use super::forces::{ForceConstants, ForceInputs, PairForce, ParticleForce, Separation, for_each_window, pair_force};
+use super::forces::{
+    ForceConstants, ForceInputs, HOURGLASS_ERROR_FLOOR, PLASTIC_HOURGLASS_STRAIN, PairForce, ParticleForce, Separation,
+    VISCOUS_RATE_LIMIT, for_each_window, pair_force,
+};
 use super::kinematics::GradientSums;
 use super::reference::ReferencePairs;
 use super::tensor::Vec3;
@@ -46,6 +49,8 @@ struct TileState {
     reference: [Lane; 3],
     deformation_gradient: [Lane; 9],
     pk1_corrected: [Lane; 9],
+    undamaged: Lane,
+    plastic_strain: Lane,
     volume: Lane,
     mass: Lane,
 }
@@ -373,6 +378,8 @@ impl PairTiles {
                 set3(&mut tile.velocity, l, input.velocity[i]);
                 set9(&mut tile.deformation_gradient, l, &input.deformation_gradient[i].0);
                 set9(&mut tile.pk1_corrected, l, &input.pk1_corrected[i].0);
+                tile.undamaged[l] = input.undamaged[i];
+                tile.plastic_strain[l] = input.plastic_strain[i];
             }
         });
     }
@@ -521,6 +528,10 @@ struct LaneConstants {
     density: f64,
     /// -alpha E, the hourglass stiffness.
     hourglass_stiffness: f64,
+    /// alpha c0, the plastic hourglass form's viscosity.
+    hourglass_viscosity: f64,
+    /// The limit of a pair's rate of approach, VISCOUS_RATE_LIMIT c0.
+    rate_limit: f64,
 }
 
 impl LaneConstants {
@@ -533,6 +544,8 @@ impl LaneConstants {
             viscosity_q2: c.viscosity_q2,
             density: c.density,
             hourglass_stiffness: -c.hourglass_alpha * c.youngs_modulus,
+            hourglass_viscosity: c.hourglass_alpha * c.wave_speed,
+            rate_limit: VISCOUS_RATE_LIMIT * c.wave_speed,
         }
     }
 }
@@ -571,36 +584,66 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
                     + (pi[a + 2][l] + pj[b + 2][l]) * g[2]);
         }
 
+        let dv = [0, 1, 2].map(|a| tj.velocity[a][l] - ti.velocity[a][l]);
+        // f64::clamp's values, without its panic on NaN bounds, as below.
+        let (lo, hi, w) = (-c.rate_limit, c.rate_limit, (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft);
+        let w = if w < lo {
+            lo
+        } else if w > hi {
+            hi
+        } else {
+            w
+        };
+        let mu = h * w * inv_soft;
+        let slope = dw_over_r * slot.r0[l];
+
         let mut viscous = [0.0; 3];
         if VISCOSITY {
-            let dv = [0, 1, 2].map(|a| tj.velocity[a][l] - ti.velocity[a][l]);
-            let mu = h * (dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft * inv_soft;
-            let pressure = -(c.linear_viscosity + c.viscosity_q2 * mu.abs()) * mu / c.density;
-            let magnitude = bond * (ti.mass[l] * tj.mass[l]) * pressure * dw_over_r * slot.r0[l] * inv_direction;
+            let approach = mu.min(0.0);
+            let pressure = -(c.linear_viscosity + c.viscosity_q2 * approach.abs()) * approach / c.density;
+            let magnitude = bond * (ti.mass[l] * tj.mass[l]) * pressure * slope * inv_direction;
             viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
         }
 
         let mut hourglass = [0.0; 3];
         if HOURGLASS {
             let (fi, fj) = (&ti.deformation_gradient, &tj.deformation_gradient);
-            let mut projected = 0.0;
+            let (mut projected, mut error_squared) = (0.0, 0.0);
             for (k, &d) in dx.iter().enumerate() {
                 let a = 3 * k;
                 let predicted = (fi[a][l] + fj[a][l]) * 0.5 * dx0[0]
                     + (fi[a + 1][l] + fj[a + 1][l]) * 0.5 * dx0[1]
                     + (fi[a + 2][l] + fj[a + 2][l]) * 0.5 * dx0[2];
-                projected += (predicted - d) * d;
+                let gamma = predicted - d;
+                projected += gamma * d;
+                error_squared += gamma * gamma;
             }
+            let intact = ti.undamaged[l] * tj.undamaged[l];
+            let plastic = ti.plastic_strain[l].max(tj.plastic_strain[l]) > PLASTIC_HOURGLASS_STRAIN;
+            // Both forms in every lane, then one chosen: selects, where branches kept the compiler
+            // from running the lanes as one vector.
+            let error = (error_squared.sqrt() / slot.r0[l]).max(HOURGLASS_ERROR_FLOOR);
+            let pressure = -(error * c.hourglass_viscosity) * mu / c.density;
+            let viscous_form = intact * (bond * (ti.mass[l] * tj.mass[l]) * pressure * slope * inv_direction);
             // f64::clamp's values, without its panic on NaN bounds (a lane without a pair may hold them).
             let (lo, hi, x) = (-0.1 * r, 0.1 * r, projected * inv_soft);
-            let projected = if x < lo {
+            let clamped = if x < lo {
                 lo
             } else if x > hi {
                 hi
             } else {
                 x
             };
-            let magnitude = c.hourglass_stiffness * vol_ij * slot.hourglass_weight[l] * 0.5 * projected * inv_direction;
+            let spring_form =
+                intact * (c.hourglass_stiffness * vol_ij * slot.hourglass_weight[l] * 0.5 * clamped * inv_direction);
+            let growing = mu * projected < 0.0;
+            let magnitude = if !plastic {
+                spring_form
+            } else if growing {
+                viscous_form
+            } else {
+                0.0
+            };
             hourglass = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
         }
         for a in 0..3 {
@@ -639,6 +682,8 @@ mod tests {
         velocity: Vec<Vec3>,
         deformation_gradient: Vec<Mat3>,
         pk1: Vec<Mat3>,
+        undamaged: Vec<f64>,
+        plastic_strain: Vec<f64>,
         kernel: Kernel,
     }
 
@@ -685,6 +730,9 @@ mod tests {
             velocity: (0..n).map(|i| [0, 1, 2].map(|a| field(i, 5 + a as u64, 50.0))).collect(),
             deformation_gradient: (0..n).map(|i| matrix(i, 10, 1.0, 0.02)).collect(),
             pk1: (0..n).map(|i| matrix(i, 20, 0.0, 3e7)).collect(),
+            // Cracks of every opening, and plastic strains on both sides of the hourglass switch.
+            undamaged: (0..n).map(|i| (field(i, 30, 1.0) + 1.0).min(1.0)).collect(),
+            plastic_strain: (0..n).map(|i| (field(i, 31, 2e-3)).max(0.0)).collect(),
             volume,
             bonds,
             pairs,
@@ -710,6 +758,8 @@ mod tests {
                 velocity: &self.velocity,
                 deformation_gradient: &self.deformation_gradient,
                 pk1_corrected: &self.pk1,
+                undamaged: &self.undamaged,
+                plastic_strain: &self.plastic_strain,
             }
         }
 

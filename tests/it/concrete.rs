@@ -37,12 +37,11 @@ const DT: f64 = 1e-6;
 /// One update with principal stretches 1 + e (no rotation) reached from `from` over DT.
 fn update(c: &Concrete, point: &MaterialPoint, from: [f64; 3], to: [f64; 3], band: f64) -> MaterialPoint {
     let mut next = *point;
-    let strain = Mat3([[to[0], 0.0, 0.0], [0.0, to[1], 0.0], [0.0, 0.0, to[2]]]);
     // Logarithmic rate over the step, d = ln(1 + e) / dt, the rate the stretch history implies.
     let r = [0, 1, 2].map(|a| ((1.0 + to[a]) / (1.0 + from[a])).ln() / DT);
     let rate = Mat3([[r[0], 0.0, 0.0], [0.0, r[1], 0.0], [0.0, 0.0, r[2]]]);
     let det_f = (1.0 + to[0]) * (1.0 + to[1]) * (1.0 + to[2]);
-    c.update(&mut next, &strain, &rate, det_f, DT, band);
+    c.update(&mut next, &rate, det_f, DT, band);
     next
 }
 
@@ -105,24 +104,33 @@ fn crack_band_dissipates_the_fracture_energy_for_two_particle_sizes() {
 
 #[test]
 fn at_the_failure_strain_the_crack_band_carries_one_percent_of_the_tensile_strength() {
-    // The strain at which `separation = "stretch"` cuts a bond: by then the crack band's stress must
+    // The strain at which the separation rules cut a bond: by then the crack band's stress must
     // have fallen to 1 % of f_t, whatever the band width.
     let c = paper_concrete();
     for band in [0.005, 0.010] {
         let failure = c.failure_strain(band);
         let steps = 4000;
-        let curve = uniaxial(&c, failure / steps as f64, steps, band);
+        // To just short of the failure strain, a logarithmic one as the equivalent strain (the
+        // effective stress over E integrates the log strain rate): from there on the crack is open
+        // and carries nothing.
+        let reach = (failure * (1.0 - 1e-6)).exp_m1();
+        let curve = uniaxial(&c, reach / steps as f64, steps, band);
         let (strain, stress) = *curve.last().unwrap();
         println!(
             "band {band} m: failure strain {failure:.4e} (reached {strain:.4e}), stress there {:.4} f_t",
             stress / c.tensile_strength
         );
-        // The strain steps sum to the failure strain up to their rounding.
-        assert!((strain - failure).abs() < 1e-9 * failure);
+        // The strain steps sum to their end up to their rounding.
+        assert!((strain - reach).abs() < 1e-9 * reach);
         // 5e-4 f_t, 5 % of the 1 % value: the closed form is that of small strains, and the
         // uniaxial curve at strains of a few 1e-2 differs from it by the finite-strain
         // nonlinearity of the EOS and the logarithmic deviator (the dissipation test above).
         assert!((stress / c.tensile_strength - 0.01).abs() < 5e-4, "band {band}: {stress} Pa");
+        // Beyond it the crack is open: the band keeps no tension. 5 % beyond, as the equivalent
+        // strain, the effective stress over E, lags the log strain by the EOS's finite-strain
+        // nonlinearity (it carried 1.003 % of f_t at 0.1 % beyond).
+        let beyond = uniaxial(&c, (failure * 1.05).exp_m1() / steps as f64, steps, band);
+        assert_eq!(beyond.last().unwrap().1, 0.0, "band {band}: an open crack carries tension");
     }
 }
 
@@ -171,7 +179,7 @@ fn hydrostatic_compression_follows_the_eos_branches() {
     let mut point = MaterialPoint::default();
     let mut e = 0.0;
     let mut checked = 0;
-    // Load to mu = 0.35 (past the lock), then unload to mu = 0.2.
+    // Load to mu = 0.35 (past the lock), then unload to mu = 0.2, into tension beyond f_t.
     let target = |mu: f64| (1.0 / (1.0 + mu)).cbrt() - 1.0;
     let path: Vec<f64> = (1..=350).map(|k| k as f64 * 1e-3).chain((200..350).rev().map(|k| k as f64 * 1e-3)).collect();
     let mut mu_max: f64 = 0.0;
@@ -188,16 +196,23 @@ fn hydrostatic_compression_follows_the_eos_branches() {
             let phi = ((mu_max - mu_crush) / (mu_dense - mu_crush)).clamp(0.0, 1.0);
             expected(mu_max) - ((1.0 - phi) * k + phi * c.k1) * (mu_max - mu_actual)
         };
-        // 1e-9 relative: the same closed forms, evaluated on the cube root's round-off.
-        assert!(
-            (pressure - want).abs() < 1e-9 * want.abs().max(c.crush_pressure),
-            "mu {mu_actual}: p {pressure} vs {want}"
-        );
-        // Hydrostatic: no deviator, no tension, so no damage from the crack band.
-        assert!(point.stress.deviator().norm() < 1e-6 * pressure.abs());
+        let tolerance = 1e-9 * want.abs().max(c.crush_pressure);
+        if point.tensile_damage == 0.0 {
+            // 1e-9 relative: the same closed forms, evaluated on the cube root's round-off.
+            assert!((pressure - want).abs() < tolerance, "mu {mu_actual}: p {pressure} vs {want}");
+        } else {
+            // The unloading line continues into tension; beyond f_t the concrete cracks (Rankine),
+            // and the crack relaxes the tension the undamaged line would carry.
+            assert!(want < -(1.0 - 1e-9) * c.tensile_strength, "cracked at mu {mu_actual}, p {want} Pa");
+            assert!(pressure > want - tolerance && pressure <= 0.0, "mu {mu_actual}: p {pressure} vs {want}");
+        }
+        // Hydrostatic: no deviator, whatever the crack band does (its part of an isotropic stress is
+        // isotropic).
+        assert!(point.stress.deviator().norm() < 1e-6 * pressure.abs().max(c.tensile_strength));
         checked += 1;
     }
     assert!(mu_max > mu_dense && checked == 500);
+    assert!(point.tensile_damage > 0.0, "the unloading never reached f_t: the path tests no cracking");
 }
 
 #[test]

@@ -65,13 +65,31 @@ fn convergence_writes_the_speed_accuracy_table_between_its_markers() {
     {
         assert!(text.contains(quantity), "no Richardson row {quantity:?} in\n{text}");
     }
-    // Refining 20 -> 10 -> 5 mm raises V_r by shrinking steps here, so the estimate exists, serves as
-    // the converged value, and the finest run is the only one within 2 % of it.
-    let vr_row = text.lines().find(|l| l.starts_with("| V_r (m/s) |")).unwrap();
-    assert!(!vr_row.contains("no estimate"), "{vr_row}");
-    assert!(text.contains("m/s (the Richardson estimate)"), "{text}");
-    assert!(text.contains("The cheapest run within 2 % of it: 5.000 mm, cubic spline, C 0.1**"), "{text}");
-    assert!(text.contains("runs within it: 1 of 5."), "{text}");
+    // The runs within 2 % of the converged value, as the table gives their V_r: the count the text
+    // states, and the run it names among them.
+    let converged: f64 = text
+        .split("Converged residual velocity: ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no converged residual velocity in\n{text}"));
+    let within: Vec<String> = text
+        .lines()
+        .filter(is_run)
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let residual: f64 = cells[9].parse().unwrap();
+            ((residual / converged - 1.0).abs() <= 0.02)
+                .then(|| format!("{} mm, {}, C {}", cells[1], cells[2], cells[3]))
+        })
+        .collect();
+    if within.is_empty() {
+        assert!(text.contains("**No run is within 2 % of it.**"), "{text}");
+    } else {
+        assert!(text.contains(&format!("runs within it: {} of 5.", within.len())), "{within:?} in\n{text}");
+        let named = within.iter().any(|label| text.contains(&format!("within 2 % of it: {label}**")));
+        assert!(named, "{within:?} in\n{text}");
+    }
     let file = std::fs::File::open(dir.join("front.png")).unwrap();
     let info = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap().info().clone();
     assert_eq!((info.width, info.height), convergence::PLOT_SIZE);

@@ -78,16 +78,20 @@ fn a_body_of_several_scatter_blocks_is_identical_on_one_two_and_three_threads() 
     assert_eq!(one, run(3));
 }
 
+/// Re-minted 2026-12-18 for the model of record of docs/MODEL.md: the viscosity on approaching pairs
+/// with LAMMPS's rate limit and q1 0.06, q2 0, and the time step from the tangent and hourglass
+/// stiffness.
 #[test]
 fn golden_hash_of_a_small_run() {
-    assert_eq!(small_run(2), 13729067487272727093, "re-mint only on purpose");
+    assert_eq!(small_run(2), 5521261516908876380, "re-mint only on purpose");
 }
 
 /// The same for a body that takes the lanes of `solver::tiles` in both passes (the small run's is
 /// too small for them), so that a change to their summation order shows.
 #[test]
 fn golden_hash_of_a_run_in_the_lanes() {
-    assert_eq!(block_run([0.03, 0.03], 20, 2), 8329509516954963099, "re-mint only on purpose");
+    // Re-minted with the small run's.
+    assert_eq!(block_run([0.03, 0.03], 20, 2), 11871071717003887315, "re-mint only on purpose");
 }
 
 /// The paper target at 10 mm for 100 us: concrete, damage, bond breaking, particle deletion and the

@@ -176,6 +176,8 @@ fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_w
                 velocity: &zero,
                 deformation_gradient: &f,
                 pk1_corrected: &pk1,
+                undamaged: &vec![1.0; lattice.len()],
+                plastic_strain: &vec![0.0; lattice.len()],
             };
             // Interior particles only: 4 layers (two supports of 2.4 dx) from every face, so that their
             // neighbours' neighbourhoods are complete too.

@@ -2,6 +2,7 @@
 
 mod campaign;
 mod cli;
+mod compression;
 mod concrete;
 mod contact;
 mod convergence;

@@ -115,6 +115,39 @@ fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_dam
     // Normal impact at the centre of a homogeneous square plate is D4-symmetric; the solver's fixed
     // summation order keeps the round-off asymmetry far below any physical one (1e-6).
     assert!(m.symmetry.asymmetry_index < 1e-6, "{:?}", m.symmetry);
+    // Where the projectile's energy went (docs/MODEL.md, the energy partition).
+    let lost = summary.history[0].energy.projectile_kinetic_j - e.projectile_kinetic_j;
+    let p = &e.partition;
+    let share = |x: f64| x / lost;
+    println!(
+        "of the {lost:.4e} J the rod lost: plastic {:.3}, compaction {:.3}, fracture {:.4}, strain {:.4}, \
+         residual {:.4}; hourglass {:.4}, viscous {:.4}; contact spring {:.4}, damping {:.4}; fragments {:.3}",
+        share(p.plastic_j),
+        share(p.compaction_j),
+        share(p.fracture_j),
+        share(p.strain_j),
+        share(p.material_residual_j(e.internal_j)),
+        share(e.hourglass_j),
+        share(e.viscous_j),
+        share(p.particle_spring_j + p.rod_spring_j),
+        share(p.particle_damping_j),
+        share(p.fragment_kinetic_j)
+    );
+    // The numerical dissipation stays a small share of what the concrete takes on a plastic case:
+    // 5 % each, the bound of the hourglass energy above which hourglassing dominates (PHYSICS.md
+    // §5.5); the viscosity acts on approaching pairs only, limited as in LAMMPS SMD.
+    assert!(
+        share(e.hourglass_j) < 0.05 && share(e.viscous_j) < 0.05,
+        "hourglass {}, viscous {}",
+        e.hourglass_j,
+        e.viscous_j
+    );
+    // The material's books make up its internal energy: their parts are integrated apart from the
+    // stress power (the plastic work at the end-of-step stress, the strain energy on the EOS's
+    // unloading line), so they agree to the time step's error, not to round-off: 5 % of the energy
+    // that went into the concrete.
+    let residual = p.material_residual_j(e.internal_j);
+    assert!(residual.abs() < 0.05 * e.internal_j, "material residual {residual:e} J of {:e}", e.internal_j);
 }
 
 #[test]

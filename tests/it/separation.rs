@@ -54,7 +54,7 @@ fn stretch_cuts_exactly_the_bonds_stretched_to_the_failure_strain() {
         for i in 0..reference.len() {
             for &j in neighbours.of(i) {
                 let j = j as usize;
-                let longest = norm(sub(reference[j], reference[i])) * (1.0 + failure_strain);
+                let longest = norm(sub(reference[j], reference[i])) * failure_strain.exp();
                 let dx = sub(x[j], x[i]);
                 if dot(dx, dx) >= longest * longest {
                     stretched.insert((i, j));
@@ -96,4 +96,61 @@ fn never_keeps_the_bonds_and_damage_cuts_them() {
         assert!(damaged > 0, "{separation}: the bar must crack in 1500 steps");
         assert_eq!(sim.broken_bonds() > 0, cuts, "{separation}: {} bonds cut", sim.broken_bonds());
     }
+}
+
+/// The bar pulled apart under the default rule: it parts where its crack band has opened, every cut
+/// bond stretched past the failure strain, and a layer of particles that cracked through dissipates
+/// G_F over the bar's section (the crack band's regularisation, through the SPH forces).
+#[test]
+fn opening_parts_a_pulled_bar_at_the_failure_strain_and_dissipates_the_fracture_energy() {
+    let (mut sim, failure_strain) = pulled_bar("opening");
+    let reference = sim.reference_position().to_vec();
+    let neighbours = NeighbourList::build(&reference, sim.discretisation().support_m);
+    // Directed pairs whose stretch has ever reached the failure strain, tested as the rule does.
+    let mut stretched = BTreeSet::new();
+    let mut first_cut = None;
+    for step in 0..20_000 {
+        sim.step().unwrap();
+        let x = sim.position();
+        for i in 0..reference.len() {
+            for &j in neighbours.of(i) {
+                let j = j as usize;
+                let longest = norm(sub(reference[j], reference[i])) * failure_strain.exp();
+                let dx = sub(x[j], x[i]);
+                if dot(dx, dx) >= longest * longest {
+                    stretched.insert((i, j));
+                }
+            }
+        }
+        // No particle is deleted here, so every cut bond is one the rule cut: each must have reached
+        // the failure strain.
+        assert!(sim.active().iter().all(|&a| a), "step {step}: a particle of the pulled bar was deleted");
+        assert!(sim.broken_bonds() <= stretched.len(), "step {step}: a bond cut short of the failure strain");
+        if first_cut.is_none() && sim.broken_bonds() > 0 {
+            first_cut = Some(step);
+        }
+        if first_cut.is_some_and(|f| step > f + 2000) {
+            break;
+        }
+    }
+    let first_cut = first_cut.expect("the bar must part within 20 000 steps");
+    // The fracture work of each particle layer across the bar (2 mm apart along x).
+    let mut layers = [0.0f64; 20];
+    for (i, x) in reference.iter().enumerate() {
+        layers[(x[0] / 0.002) as usize] += sim.material_point(i).fracture_work * sim.volume()[i];
+    }
+    let fracture_area = 83.25 * 0.01 * 0.01;
+    let total = sim.energy().partition.fracture_j;
+    println!(
+        "first cut at step {first_cut}; {} bonds cut; fracture {total:.4e} J = {:.3} G_F A; by layer, in G_F A: {:?}",
+        sim.broken_bonds(),
+        total / fracture_area,
+        layers.map(|w| (100.0 * w / fracture_area).round() / 100.0)
+    );
+    // It parted: at least every bond across one plane of the 5 x 5 section went (each particle next
+    // to the plane has bonds to 9 or more across it).
+    assert!(sim.broken_bonds() >= 2 * 25 * 9, "only {} bonds cut: the bar did not part", sim.broken_bonds());
+    // 5 %: the crack band's bound (`concrete::crack_band_dissipates_the_fracture_energy_...`).
+    let most = layers.iter().copied().fold(0.0, f64::max);
+    assert!((most / fracture_area - 1.0).abs() < 0.05, "the cracked layer dissipated {most:e} J");
 }

@@ -82,7 +82,6 @@ fn update(
     let polar = Polar::of(&f, present);
     let velocity_gradient = f_rate.matmul(&polar.inverse);
     let rate = polar.rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&polar.rotation);
-    let strain = polar.stretch.sub(&LaneMat3::of(|_| Mat3::IDENTITY));
 
     let mut out = [None; LANES];
     let mut old_stress = [Mat3::ZERO; LANES];
@@ -104,7 +103,7 @@ fn update(
             continue;
         }
         old_stress[l] = point.stress;
-        material.update(point, &strain.lane(l), &rate.lane(l), polar.det[l], dt, p.band_width, p.strength);
+        material.update(point, &rate.lane(l), polar.det[l], dt, p.band_width, p.strength);
         new_stress[l] = point.stress;
     }
 
@@ -134,7 +133,6 @@ fn update(
 /// The polar decompositions F = R U of a group and F's inverses, as `Mat3::polar_decomposition_and_inverse`.
 struct Polar {
     rotation: LaneMat3,
-    stretch: LaneMat3,
     inverse: LaneMat3,
     det: Lane,
     /// The lanes whose decomposition succeeded; the others' values are meaningless.
@@ -170,8 +168,7 @@ impl Polar {
                 running[l] &= !done;
             }
         }
-        let stretch = r.transpose().matmul(f).symmetric_part();
-        Polar { rotation: r, stretch, inverse, det, converged }
+        Polar { rotation: r, inverse, det, converged }
     }
 }
 
