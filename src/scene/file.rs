@@ -145,10 +145,9 @@ pub struct NumericsFile {
     /// "residual_velocity" (the projectile's fate is known).
     #[serde(default)]
     pub stop: StopRule,
-    /// How bonds separate: "opening" (default; a bond goes once its stretch has fully opened the
-    /// crack band while the material across it is in tension), "damage" (bonds weaken as 1 - D and
-    /// particles fail at D >= 0.99), "stretch" (the opening rule without the tension; concrete only)
-    /// or "never" (damage acts on the stress alone).
+    /// How bonds separate: "opening" (default; a bond goes where its crack band has opened and
+    /// nothing holds it shut, docs/MODEL.md), "stretch" (at the failure strain alone, also in
+    /// compression; concrete only) or "never" (damage acts on the stress alone).
     #[serde(default)]
     pub separation: Separation,
 }

@@ -71,9 +71,6 @@ pub struct Numerics {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Separation {
-    /// Damage D weakens a bond to 1 - max(D_i, D_j) and cuts it at D >= 0.99 in tension; a particle
-    /// fails at D >= 0.99 (LAMMPS SMD's rule).
-    Damage,
     /// Bonds stay whole, damage acting on the stress alone, until a bond's own stretch reaches the
     /// strain at which the crack band of either particle carries 1 % of its tensile strength; then it
     /// is cut (LAMMPS SMD's maximum pairwise strain, with the limit taken from G_F and the particle

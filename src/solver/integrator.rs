@@ -20,17 +20,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
-/// A bond whose degradation max(D_i, D_j) reaches this is deleted once the pair is in tension.
-pub const BOND_DELETION_DAMAGE: f64 = 0.99;
-
 /// A particle faster than this multiple of (c_p + the fastest initial or prescribed speed) means the
 /// run has diverged: no physical process here accelerates matter that far.
 pub const SPEED_BOUND_FACTOR: f64 = 3.0;
-
-/// A particle whose damage reaches this is deleted (LAMMPS SMD's failed particle): all its bonds then
-/// carry at most 1 - D of their weight, the gradient correction renormalises that away, and its own
-/// stress would act on its neighbours in full while theirs reaches it scaled by 1 - D.
-pub const PARTICLE_FAILURE_DAMAGE: f64 = 0.99;
 
 /// Under `Separation::Stretch`, a particle that keeps fewer than this fraction of its reference
 /// bonds is debris: one side of a crack keeps more than half of a particle's bonds (the bonds that
@@ -146,7 +138,7 @@ pub struct RunSummary {
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub discretisation: Discretisation,
-    /// Particles deleted (det F out of bounds, failed, or no usable neighbourhood left); their mass stays.
+    /// Particles deleted (det F out of bounds, cut off, or no usable neighbourhood left); their mass stays.
     pub deleted_particles: usize,
     /// The deleted particles by cause.
     pub deletions: Deletions,
@@ -184,8 +176,6 @@ pub struct Deletions {
     pub det_f_low: usize,
     /// det F above DET_F_MAX (torn apart).
     pub det_f_high: usize,
-    /// Damage reached PARTICLE_FAILURE_DAMAGE.
-    pub failed: usize,
     /// The remaining bonds no longer span space (singular shape matrix).
     pub degenerate: usize,
     /// Cut off by its cut bonds: under `Separation::Stretch` more than half of the particle's
@@ -207,7 +197,7 @@ pub struct Simulation {
     pairs: ReferencePairs,
     shape_inverse: Vec<Mat3>,
     // State.
-    /// Bond weights s_ij = 1 - max(D_i, D_j) per directed pair, row by row; 0 once deleted.
+    /// Bond weights s_ij per directed pair, row by row: 1, or 0 once cut (damage acts on the stress).
     bonds: Vec<Vec<f64>>,
     /// Per directed pair, as `bonds`: the distance of a pair whose bond went with a deleted particle,
     /// at that moment (infinite otherwise). Its contact touches from there: a pair cut while
@@ -220,13 +210,6 @@ pub struct Simulation {
     stale_bond_rows: Vec<bool>,
     /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
     active: Vec<bool>,
-    /// The damage the bonds were last updated with, and whether a row holds bonds about to break.
-    bonded_damage: Vec<f64>,
-    weak_bonds: Vec<bool>,
-    /// Scratch per particle: its damage or activity changed since the last bond update.
-    changed: Vec<bool>,
-    /// Scratch per particle: it or one of its partners changed (its bond row needs a visit).
-    touched: Vec<bool>,
     /// Scratch per particle: its bond row changed (then: its rebuilt shape matrix is singular).
     row_changed: Vec<bool>,
     /// Particle-particle contact, if the scene has it, and its pair search.
@@ -389,10 +372,6 @@ impl Simulation {
             cut_distance: bonds.iter().map(|row| vec![f64::INFINITY; row.len()]).collect(),
             bonds,
             active: vec![true; n],
-            bonded_damage: vec![0.0; n],
-            weak_bonds: vec![false; n],
-            changed: vec![false; n],
-            touched: vec![false; n],
             row_changed: vec![false; n],
             collision,
             collisions: Collisions::default(),
@@ -717,75 +696,14 @@ impl Simulation {
         deleted
     }
 
-    /// Bonds follow the damage: s_ij = 1 - max(D_i, D_j), deleted (0) once the degradation reaches
-    /// BOND_DELETION_DAMAGE with the pair in tension, or when either particle is deleted. Only rows
-    /// touched by a change are visited; the shape inverses of rows that changed are rebuilt, and a
-    /// particle whose remaining bonds no longer span space is deleted, as is one whose damage reached
-    /// PARTICLE_FAILURE_DAMAGE.
+    /// The bond update of the scene's separation rule; the shape inverses of rows that changed are
+    /// rebuilt, and a particle whose remaining bonds no longer span space is deleted.
     fn update_bonds(&mut self) {
         match self.numerics.separation {
-            Separation::Damage => {}
-            Separation::Stretch => return self.cut_stretched_bonds(false),
-            Separation::Opening => return self.cut_stretched_bonds(true),
-            Separation::Never => return, // bonds change only where a particle is deleted (`detach_deleted`)
+            Separation::Stretch => self.cut_stretched_bonds(false),
+            Separation::Opening => self.cut_stretched_bonds(true),
+            Separation::Never => {} // bonds change only where a particle is deleted (`detach_deleted`)
         }
-        for (i, point) in self.material_point.iter().enumerate() {
-            if self.active[i] && point.damage() >= PARTICLE_FAILURE_DAMAGE {
-                self.deletions.failed += 1;
-                self.active[i] = false;
-                self.pk1_corrected[i] = Mat3::ZERO;
-            }
-        }
-        let (points, active) = (&self.material_point, &self.active);
-        let damage_of = |k: usize| if active[k] { points[k].damage() } else { 1.0 };
-        (&mut self.changed, &mut self.bonded_damage).into_par_iter().enumerate().for_each(|(k, (changed, bonded))| {
-            let now = damage_of(k);
-            *changed = now != *bonded;
-            *bonded = now;
-        });
-        if !self.changed.iter().any(|&c| c) && !self.weak_bonds.iter().any(|&w| w) {
-            return;
-        }
-        // The rows to visit: a changed particle's own and its partners' (the pair lists are
-        // symmetric), marked from the few changed particles instead of scanning every row's partners.
-        self.touched.clone_from(&self.changed);
-        for (c, _) in self.changed.iter().enumerate().filter(|(_, c)| **c) {
-            for &j in self.pairs.of(c).partner {
-                self.touched[j as usize] = true;
-            }
-        }
-        // Each particle's damage as just recorded, read from one array instead of the material points.
-        let (pairs, x, touched, damage) = (&self.pairs, &self.position, &self.touched, &self.bonded_damage);
-        (&mut self.bonds, &mut self.weak_bonds, &mut self.row_changed, &mut self.loose)
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, (row, weak, row_changed, loose))| {
-                let row_pairs = pairs.of(i);
-                *row_changed = false;
-                if !(touched[i] || *weak) {
-                    return;
-                }
-                *weak = false;
-                for ((bond, &j), &r0) in row.iter_mut().zip(row_pairs.partner).zip(row_pairs.r0) {
-                    let j = j as usize;
-                    if *bond == 0.0 {
-                        continue;
-                    }
-                    let degradation = damage[i].max(damage[j]);
-                    // Only a bond at the deletion damage needs its stretch (one square root a pair).
-                    let stretched = || norm(sub(x[j], x[i])) > r0;
-                    let new = if !active[i] || !active[j] || (degradation >= BOND_DELETION_DAMAGE && stretched()) {
-                        0.0
-                    } else {
-                        1.0 - degradation
-                    };
-                    *weak |= new > 0.0 && degradation >= BOND_DELETION_DAMAGE;
-                    *row_changed |= new != *bond;
-                    *loose |= new == 0.0;
-                    *bond = new;
-                }
-            });
-        self.rebuild_shape_inverses();
     }
 
     /// `Separation::Stretch` and `Opening`: cuts every bond whose stretch ln(|x_ij| / |X_ij|) reached

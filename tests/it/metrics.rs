@@ -205,24 +205,20 @@ fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
 
 #[test]
 fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
-    // The coarse paper target for 60 us, the projectile crushing and cracking the plate. "damage"
-    // weakens bonds and fails particles; "stretch" cuts bonds but fails no particle by damage;
-    // "never" leaves the same damage in the stress alone: no bond breaks and no particle fails.
-    for separation in ["damage", "stretch", "never"] {
+    // The coarse paper target for 60 us, the projectile crushing and cracking the plate. "opening"
+    // and "stretch" cut bonds, "never" leaves the same damage in the stress alone: no bond breaks.
+    // None fails a particle by its damage.
+    for separation in ["opening", "stretch", "never"] {
         let (summary, m) = coarse_paper_target("60e-6", "", &format!("separation = \"{separation}\""));
         println!(
-            "{separation}: damaged {:.4}, failed {}, broken bonds {}, energy error {:.2e}",
-            m.damage.damaged_fraction_1,
-            summary.deletions.failed,
-            summary.broken_bonds,
-            summary.max_relative_energy_error
+            "{separation}: damaged {:.4}, deletions {:?}, broken bonds {}, energy error {:.2e}",
+            m.damage.damaged_fraction_1, summary.deletions, summary.broken_bonds, summary.max_relative_energy_error
         );
         assert!(m.damage.damaged_fraction_1 > 0.0, "the projectile must damage the plate");
-        let (failed, broken) = (summary.deletions.failed, summary.broken_bonds);
+        let broken = summary.broken_bonds;
         match separation {
-            "damage" => assert!(failed > 0 && broken > 0, "{:?}", summary.deletions),
-            "stretch" => assert!(failed == 0 && broken > 0, "{:?}, {broken} bonds cut", summary.deletions),
-            _ => assert_eq!((failed, broken), (0, 0)),
+            "never" => assert_eq!(broken, 0),
+            _ => assert!(broken > 0, "{separation}: no bond cut"),
         }
         // PHYSICS.md §5.5's gate.
         assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);

@@ -1,6 +1,7 @@
-//! The separation rules (`[numerics] separation`, PHYSICS.md §1.9) on a concrete bar pulled apart
-//! at its ends: "stretch" cuts exactly the bonds whose stretch reached the crack band's failure
-//! strain and fails no particle, "never" cuts none, "damage" cuts bonds and fails particles.
+//! The separation rules (`[numerics] separation`, docs/MODEL.md §3) on a concrete bar pulled apart
+//! at its ends: "opening" parts it where its crack band has opened, "stretch" cuts exactly the bonds
+//! whose stretch reached the crack band's failure strain, "never" cuts none; none fails a particle
+//! by its damage.
 
 use crate::support::{PAPER_CONCRETE, scene};
 use heterosph::solver::neighbours::NeighbourList;
@@ -85,17 +86,15 @@ fn stretch_cuts_exactly_the_bonds_stretched_to_the_failure_strain() {
 }
 
 #[test]
-fn never_keeps_the_bonds_and_damage_cuts_them() {
-    for (separation, cuts) in [("never", false), ("damage", true)] {
-        let (mut sim, _) = pulled_bar(separation);
-        for _ in 0..1500 {
-            sim.step().unwrap();
-        }
-        let damaged = sim.damage().filter(|&d| d > 0.99).count();
-        println!("{separation}: {} bonds cut, {damaged} particles at D > 0.99", sim.broken_bonds());
-        assert!(damaged > 0, "{separation}: the bar must crack in 1500 steps");
-        assert_eq!(sim.broken_bonds() > 0, cuts, "{separation}: {} bonds cut", sim.broken_bonds());
+fn never_keeps_the_bonds_of_a_cracked_bar() {
+    let (mut sim, _) = pulled_bar("never");
+    for _ in 0..1500 {
+        sim.step().unwrap();
     }
+    let damaged = sim.damage().filter(|&d| d > 0.99).count();
+    println!("never: {} bonds cut, {damaged} particles at D > 0.99", sim.broken_bonds());
+    assert!(damaged > 0, "the bar must crack in 1500 steps");
+    assert_eq!(sim.broken_bonds(), 0);
 }
 
 /// The bar pulled apart under the default rule: it parts where its crack band has opened, every cut
