@@ -172,6 +172,17 @@ impl Concrete {
         }
     }
 
+    /// The energy the EOS gives back unloading from mu, after a largest compression mu_max, to zero
+    /// pressure, per unit reference volume (J/m^3): the integral of p dJ along the unloading line
+    /// p = P_m - K (mu_m - mu), mu = 1/J - 1, which is (P_m - K (1 + mu_m)) (J0 - J) + K ln(J0 / J)
+    /// with 1/J0 = 1 + mu_m - P_m / K. Exact, so that compaction, the volumetric work less its
+    /// change, is not negative while the loading curve is less steep than the unloading line.
+    pub fn recoverable_energy(&self, mu: f64, mu_max: f64) -> f64 {
+        let (p_max, k) = (self.loading_pressure(mu_max), self.unloading_modulus(mu_max));
+        let (j, j0) = (1.0 / (1.0 + mu), 1.0 / (1.0 + mu_max - p_max / k));
+        (p_max - k * (1.0 + mu_max)) * (j0 - j) + k * (j0 / j).ln()
+    }
+
     /// HJC's rate factor on the strength, 1 + C ln(rate / rate0), capped.
     pub fn compressive_rate_factor(&self, strain_rate: f64) -> f64 {
         if !self.rate_effects {
@@ -222,9 +233,16 @@ impl Concrete {
         sigma.deviator() * (0.5 / self.shear_modulus) + Mat3::diagonal(sigma.trace() / (9.0 * bulk))
     }
 
-    /// The elastic energy stored in a particle per unit reference volume (J/m^3): J/2 sigma : eps_e,
-    /// sigma the damaged stress (a crack stores the energy of its remaining stiffness).
+    /// The elastic energy stored in a particle per unit reference volume (J/m^3): uncracked, the
+    /// deviator's J s : s / 4G and the EOS's recoverable energy (the compaction books' own measure);
+    /// cracked, J/2 sigma : eps_e with sigma the damaged stress (a crack stores the energy of its
+    /// remaining stiffness).
     pub fn strain_energy_density(&self, point: &MaterialPoint, det_f: f64) -> f64 {
+        if point.tensile_damage == 0.0 {
+            let s = point.stress.deviator();
+            return det_f * s.contract(&s) * (0.25 / self.shear_modulus)
+                + self.recoverable_energy(point.volumetric_strain, point.max_compression);
+        }
         0.5 * det_f * point.stress.contract(&self.elastic_strain(point))
     }
 
@@ -256,9 +274,7 @@ impl Concrete {
         let mu = 1.0 / volume - 1.0;
         let old_mu = point.volumetric_strain;
         let old_pressure = self.pressure(old_mu, point.max_compression);
-        // What the EOS would give back unloading to zero pressure, per unit reference volume.
-        let recoverable = |j: f64, p: f64, mu_max: f64| j * p * p / (2.0 * self.unloading_modulus(mu_max));
-        let old_recoverable = recoverable(old_volume, old_pressure, point.max_compression);
+        let old_recoverable = self.recoverable_energy(old_mu, point.max_compression);
         point.max_compression = point.max_compression.max(mu);
         let pressure = self.pressure(mu, point.max_compression);
         let plastic_volumetric =
@@ -268,7 +284,7 @@ impl Concrete {
             // Compaction dissipates the volumetric work -p dJ that the unloading line does not give back
             // (its modulus stiffens as the pores close, so the energy stored at a pressure falls).
             let work = 0.5 * (old_pressure + pressure) * (old_volume - volume);
-            point.compaction_work += work - (recoverable(volume, pressure, point.max_compression) - old_recoverable);
+            point.compaction_work += work - (self.recoverable_energy(mu, point.max_compression) - old_recoverable);
         }
 
         // (b) Deviatoric trial and radial return on the HJC surface (compression only).

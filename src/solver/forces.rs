@@ -235,11 +235,12 @@ pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
 
     // Artificial viscosity in the LAMMPS SMD pair form (Monaghan's), on approaching pairs only: it
     // resists compression and shocks, and a pair that separates (a crack opening, spall) is not
-    // held back. Without LAMMPS's clamp of the approach rate to 1 % of c0. Symmetric in i and j (the
-    // masses multiply first), so that the pair force is antisymmetric to the bit.
+    // held back. Symmetric in i and j (the masses multiply first), so that the pair force is
+    // antisymmetric to the bit.
     let mut viscous = [0.0; 3];
     if VISCOSITY {
-        let approach = mu.min(0.0);
+        // A select, not f64::min, whose choice between -0 and +0 is unspecified: the lanes do the same.
+        let approach = if mu < 0.0 { mu } else { 0.0 };
         let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * approach.abs()) * approach / c.density;
         let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * slope * inv_direction;
         viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];

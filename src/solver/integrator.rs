@@ -501,13 +501,14 @@ impl Simulation {
     pub fn stable_time_step(&self) -> f64 {
         let (material, points, det_f, active, hourglass) =
             (&self.material, &self.material_point, &self.det_f, &self.active, &self.hourglass_speed);
+        let strength = &self.strength_factor;
         let fastest_wave = (0..points.len())
             .into_par_iter()
             .map(|i| {
                 if !active[i] {
                     return 0.0;
                 }
-                let c = material.wave_speed_of(&points[i], det_f[i]);
+                let c = material.wave_speed_of(&points[i], det_f[i], strength[i]);
                 (c * c + hourglass[i] * hourglass[i]).sqrt()
             })
             .reduce(|| 0.0, f64::max);
@@ -1026,6 +1027,10 @@ impl Simulation {
                 let spring = |f: &ParticleForce| sub(sub(f.collision, f.collision_damping), f.collision_friction);
                 if new.collision != [0.0; 3] || force.collision != [0.0; 3] {
                     new.total = [0, 1, 2].map(|a| new.total[a] + new.collision[a]);
+                }
+                // The parts also where the dashpot cancels the spring (a zero total): each is booked.
+                let parts = |f: &ParticleForce| [f.collision, f.collision_damping, f.collision_friction];
+                if parts(new) != [[0.0; 3]; 3] || parts(force) != [[0.0; 3]; 3] {
                     e_contact.particle_spring += work(spring(force), spring(new), dx);
                     e_contact.particle_damping += work(force.collision_damping, new.collision_damping, dx);
                     e_contact.particle_friction += work(force.collision_friction, new.collision_friction, dx);
@@ -1094,7 +1099,7 @@ impl Simulation {
         for (i, point) in self.material_point.iter().enumerate() {
             let volume = self.volume[i];
             // A deleted particle keeps the strain energy it had (its internal energy stays booked).
-            p.strain_j += volume * self.material.strain_energy_density(point, self.det_f[i]);
+            p.strain_j += volume * self.material.strain_energy_density(point, self.det_f[i], self.strength_factor[i]);
             if !self.active[i] {
                 let v = self.velocity[i];
                 p.fragment_kinetic_j += 0.5 * self.mass[i] * dot(v, v);

@@ -129,10 +129,11 @@ pub struct MaterialPoint {
     /// Largest equivalent tensile strain so far (the crack band's history variable).
     pub tensile_history: f64,
     /// The work the material has dissipated, per unit reference volume (J/m^3): in plastic shear
-    /// (sigma_y times the equivalent plastic strain), in compaction (the pressure times the plastic
-    /// part of mu, J^2 p dmu_p), and in cracking (the crack band's energy release rate times the
-    /// growth of D_t). With the elastic energy (`Material::strain_energy_density`) they make up the
-    /// internal energy, up to the integration's error.
+    /// (the nominal stress on the plastic strain of the return), in compaction (the volumetric work
+    /// on the EOS's loading curve less the change of what its unloading line gives back), and in
+    /// cracking (the crack band's energy release rate times the growth of D_t). With the elastic
+    /// energy (`Material::strain_energy_density`) they make up the internal energy, up to the
+    /// integration's error.
     pub plastic_work: f64,
     pub compaction_work: f64,
     pub fracture_work: f64,

@@ -27,18 +27,19 @@ impl Material {
     /// The longitudinal wave speed of a particle in its state (m/s): sqrt((K_t + 4G/3) J / rho0),
     /// with K_t the EOS's stiffest slope from the state (`Concrete::tangent_bulk_modulus`; K for
     /// the linear law), and J = det F, so that rho = rho0 / J.
-    pub fn wave_speed_of(&self, point: &MaterialPoint, det_f: f64) -> f64 {
+    pub fn wave_speed_of(&self, point: &MaterialPoint, det_f: f64, strength: f64) -> f64 {
+        let tangent = |c: &Concrete| c.tangent_bulk_modulus(point.volumetric_strain, point.max_compression);
         let (bulk, shear, density) = match self {
             Material::LinearElastic(e) => (e.bulk_modulus, e.shear_modulus, e.density),
-            Material::Concrete(c) => {
-                (c.tangent_bulk_modulus(point.volumetric_strain, point.max_compression), c.shear_modulus, c.density)
-            }
+            // The strength factor moves the crush point, and with it the EOS's branches.
+            Material::Concrete(c) if strength == 1.0 => (tangent(c), c.shear_modulus, c.density),
+            Material::Concrete(c) => (tangent(&c.scaled(strength)), c.shear_modulus, c.density),
         };
         ((bulk + 4.0 / 3.0 * shear) * det_f / density).sqrt()
     }
 
     /// The elastic energy a particle stores per unit reference volume (J/m^3).
-    pub fn strain_energy_density(&self, point: &MaterialPoint, det_f: f64) -> f64 {
+    pub fn strain_energy_density(&self, point: &MaterialPoint, det_f: f64, strength: f64) -> f64 {
         match self {
             Material::LinearElastic(e) => {
                 let sigma = &point.stress;
@@ -46,7 +47,8 @@ impl Material {
                     sigma.deviator() * (0.5 / e.shear_modulus) + Mat3::diagonal(sigma.trace() / (9.0 * e.bulk_modulus));
                 0.5 * det_f * sigma.contract(&strain)
             }
-            Material::Concrete(c) => c.strain_energy_density(point, det_f),
+            Material::Concrete(c) if strength == 1.0 => c.strain_energy_density(point, det_f),
+            Material::Concrete(c) => c.scaled(strength).strain_energy_density(point, det_f),
         }
     }
 

@@ -599,7 +599,7 @@ fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
 
         let mut viscous = [0.0; 3];
         if VISCOSITY {
-            let approach = mu.min(0.0);
+            let approach = if mu < 0.0 { mu } else { 0.0 };
             let pressure = -(c.linear_viscosity + c.viscosity_q2 * approach.abs()) * approach / c.density;
             let magnitude = bond * (ti.mass[l] * tj.mass[l]) * pressure * slope * inv_direction;
             viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
