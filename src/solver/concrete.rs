@@ -268,13 +268,11 @@ impl Concrete {
 
         // (a) Compaction EOS, on J integrated from the rate (exact for a constant rate over the step);
         // the plastic volumetric strain feeds the damage.
-        let old_volume = point.log_volume.exp();
         point.log_volume += rate.trace() * dt;
         let volume = point.log_volume.exp();
         let mu = 1.0 / volume - 1.0;
-        let old_mu = point.volumetric_strain;
-        let old_pressure = self.pressure(old_mu, point.max_compression);
-        let old_recoverable = self.recoverable_energy(old_mu, point.max_compression);
+        let (old_mu, old_max) = (point.volumetric_strain, point.max_compression);
+        let old_pressure = self.pressure(old_mu, old_max);
         point.max_compression = point.max_compression.max(mu);
         let pressure = self.pressure(mu, point.max_compression);
         let plastic_volumetric =
@@ -283,8 +281,10 @@ impl Concrete {
         if plastic_volumetric > 0.0 {
             // Compaction dissipates the volumetric work -p dJ that the unloading line does not give back
             // (its modulus stiffens as the pores close, so the energy stored at a pressure falls).
-            let work = 0.5 * (old_pressure + pressure) * (old_volume - volume);
-            point.compaction_work += work - (self.recoverable_energy(mu, point.max_compression) - old_recoverable);
+            let work = 0.5 * (old_pressure + pressure) * (1.0 / (1.0 + old_mu) - volume);
+            let recovered =
+                self.recoverable_energy(mu, point.max_compression) - self.recoverable_energy(old_mu, old_max);
+            point.compaction_work += work - recovered;
         }
 
         // (b) Deviatoric trial and radial return on the HJC surface (compression only).

@@ -231,7 +231,8 @@ pub struct Simulation {
     material_point: Vec<MaterialPoint>,
     /// Crack-band width h_c = V^(1/3) of each particle (m).
     crack_band: Vec<f64>,
-    /// Per particle, the bond stretch at which `Separation::Stretch` cuts a bond (infinite otherwise).
+    /// Per particle, the crack band's failure strain, a logarithmic one, at which `Stretch` and
+    /// `Opening` may cut a bond (infinite for an elastic body or `Never`).
     failure_strain: Vec<f64>,
     /// Per particle, the quasi-static tensile strength f_t (Pa; infinite for an elastic body), the
     /// scale of the confinement that keeps an open crack's bonds under `Separation::Opening`.
