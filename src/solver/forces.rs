@@ -171,8 +171,8 @@ pub(super) fn for_each_window<T: Send>(
 
 /// Pairs whose separations are taken together before their forces: the square roots and divisions
 /// of a batch are independent and overlap in the pipeline, where pair by pair each force waited on
-/// its own (12 % of the elastic step here, docs/PERFORMANCE.md). The same operations on the same
-/// values: the same bits.
+/// its own (12 % of the elastic step, 2026-12-16; docs/PERFORMANCE.md's git history). The same
+/// operations on the same values: the same bits.
 const BATCH: usize = 16;
 
 /// A pair's current separation x_j - x_i, its length, and the regularised inverse distances of the

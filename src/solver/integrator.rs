@@ -234,6 +234,10 @@ pub struct Simulation {
     /// Per particle, the crack band's failure strain, a logarithmic one, at which `Stretch` and
     /// `Opening` may cut a bond (infinite for an elastic body or `Never`).
     failure_strain: Vec<f64>,
+    /// exp of it: the longest a bond may grow, over its reference length, before the rule looks at it.
+    failure_stretch: Vec<f64>,
+    /// Scratch per particle: its bond row may lose a bond in this update (`cut_stretched_bonds`).
+    visit: Vec<bool>,
     /// Per particle, the quasi-static tensile strength f_t (Pa; infinite for an elastic body), the
     /// scale of the confinement that keeps an open crack's bonds under `Separation::Opening`.
     tensile_strength: Vec<f64>,
@@ -384,7 +388,9 @@ impl Simulation {
             new_force: vec![ParticleForce::default(); n],
             material_point: vec![MaterialPoint::default(); n],
             crack_band,
+            failure_stretch: failure_strain.iter().map(|e| e.exp()).collect(),
             failure_strain,
+            visit: vec![false; n],
             tensile_strength,
             hourglass_speed,
             support_floor,
@@ -720,6 +726,7 @@ impl Simulation {
     /// with it.
     fn cut_stretched_bonds(&mut self, opening: bool) {
         let (pairs, x, limit, active) = (&self.pairs, &self.position, &self.failure_strain, &self.active);
+        let stretch_limit = &self.failure_stretch;
         let points = &self.material_point;
         // The projectile displaces the material it occupies: no bond passes through it. A bond does
         // when a point of it lies inside the projectile by more than a quarter spacing beyond its
@@ -758,9 +765,7 @@ impl Simulation {
             })
         };
         // A crack band that has reached its failure strain: it carries at most 1 % of f_t.
-        let open: Vec<bool> =
-            (0..points.len()).into_par_iter().map(|k| points[k].tensile_history >= limit[k]).collect();
-        let near: Vec<bool> = (0..points.len()).into_par_iter().map(near).collect();
+        let open = |k: usize| points[k].tensile_history >= limit[k];
         // Held shut: the pair's mean nominal pressure, the lower particle's term first so that both
         // rows see the same sum, beyond the weaker particle's f_t. An open crack band carries (almost)
         // no tension, so what is left is the pressure closing it; below f_t it is the noise of a
@@ -771,15 +776,17 @@ impl Simulation {
         };
         // Under `Opening` only the rows of an open or near particle, or of a partner of one, can lose
         // a bond (both rows of such a pair are visited).
-        let mut visit = vec![!opening; points.len()];
+        let visit = &mut self.visit;
+        visit.fill(!opening);
         if opening {
-            for k in (0..points.len()).filter(|&k| open[k] || near[k]) {
+            for k in (0..points.len()).filter(|&k| open(k) || near(k)) {
                 visit[k] = true;
                 for &j in pairs.of(k).partner {
                     visit[j as usize] = true;
                 }
             }
         }
+        let visit = &self.visit;
         (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
             |(i, (row, row_changed, loose))| {
                 *row_changed = false;
@@ -796,13 +803,13 @@ impl Simulation {
                     // The failure strain is a logarithmic one (the crack band's equivalent strain is
                     // the effective stress over E, which integrates the log strain rate).
                     let stretched = || {
-                        let longest = r0 * limit[i].min(limit[j]).exp();
+                        let longest = r0 * stretch_limit[i].min(stretch_limit[j]);
                         let dx = sub(x[j], x[i]);
                         dot(dx, dx) >= longest * longest
                     };
                     let cut = if opening {
-                        (near[lo] || near[hi]) && through_rod(lo, hi)
-                            || (open[lo] || open[hi]) && stretched() && !confined(lo, hi)
+                        (near(lo) || near(hi)) && through_rod(lo, hi)
+                            || (open(lo) || open(hi)) && stretched() && !confined(lo, hi)
                     } else {
                         stretched()
                     };
@@ -935,10 +942,12 @@ impl Simulation {
             self.deformation_gradient.par_chunks_mut(LANES),
             self.det_f.par_chunks_mut(LANES),
             self.pk1_corrected.par_chunks_mut(LANES),
+            self.undamaged.par_chunks_mut(LANES),
+            self.plastic_strain.par_chunks_mut(LANES),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(group, (points, f_out, det_out, pk1_out))| {
+            .for_each(|(group, (points, f_out, det_out, pk1_out, undamaged_out, plastic_out))| {
                 let first = group * LANES;
                 let mut inputs = [None; LANES];
                 for (l, input) in inputs.iter_mut().enumerate().take(points.len()) {
@@ -965,14 +974,10 @@ impl Simulation {
                         // An inactive particle keeps its F.
                         None => (f_out[l], 1.0, Mat3::ZERO),
                     };
+                    // What the hourglass control of pass 2 reads of the new state.
+                    (undamaged_out[l], plastic_out[l]) = (1.0 - points[l].damage(), points[l].plastic_strain);
                 }
             });
-        (&mut self.undamaged, &mut self.plastic_strain, &self.material_point).into_par_iter().for_each(
-            |(intact, plastic, point)| {
-                *intact = 1.0 - point.damage();
-                *plastic = point.plastic_strain;
-            },
-        );
     }
 
     /// Pass 2: pair forces, contact, and the energy that viscosity, hourglass control and contact

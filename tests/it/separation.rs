@@ -5,7 +5,7 @@
 
 use crate::support::{PAPER_CONCRETE, scene};
 use heterosph::solver::neighbours::NeighbourList;
-use heterosph::solver::tensor::{dot, norm, sub};
+use heterosph::solver::tensor::{Vec3, dot, norm, sub};
 use heterosph::solver::{Material, Simulation};
 use std::collections::BTreeSet;
 
@@ -40,36 +40,58 @@ fn pulled_bar(separation: &str) -> (Simulation, f64) {
     (sim, failure_strain)
 }
 
-#[test]
-fn stretch_cuts_exactly_the_bonds_stretched_to_the_failure_strain() {
-    let (mut sim, failure_strain) = pulled_bar("stretch");
-    let reference = sim.reference_position().to_vec();
-    let neighbours = NeighbourList::build(&reference, sim.discretisation().support_m);
-    // Directed pairs whose stretch has ever reached the failure strain, tested as the rule does
-    // (squared lengths), so that the comparison is exact.
-    let mut stretched = BTreeSet::new();
-    let mut first_cut = None;
-    for step in 0..10_000 {
-        sim.step().unwrap();
-        let x = sim.position();
-        for i in 0..reference.len() {
-            for &j in neighbours.of(i) {
+/// The directed pairs whose stretch has ever reached the failure strain, tested as the rule does
+/// (squared lengths, the logarithmic strain's stretch), so that the comparison is exact.
+struct Stretched {
+    reference: Vec<Vec3>,
+    neighbours: NeighbourList,
+    longest_stretch: f64,
+    pairs: BTreeSet<(usize, usize)>,
+}
+
+impl Stretched {
+    fn of(sim: &Simulation, failure_strain: f64) -> Stretched {
+        let reference = sim.reference_position().to_vec();
+        let neighbours = NeighbourList::build(&reference, sim.discretisation().support_m);
+        Stretched { reference, neighbours, longest_stretch: failure_strain.exp(), pairs: BTreeSet::new() }
+    }
+
+    /// Adds the pairs stretched to the failure strain now.
+    fn record(&mut self, sim: &Simulation) {
+        let (x, x0) = (sim.position(), &self.reference);
+        for i in 0..x0.len() {
+            for &j in self.neighbours.of(i) {
                 let j = j as usize;
-                let longest = norm(sub(reference[j], reference[i])) * failure_strain.exp();
+                let longest = norm(sub(x0[j], x0[i])) * self.longest_stretch;
                 let dx = sub(x[j], x[i]);
                 if dot(dx, dx) >= longest * longest {
-                    stretched.insert((i, j));
+                    self.pairs.insert((i, j));
                 }
             }
         }
+    }
+
+    fn len(&self) -> usize {
+        self.pairs.len()
+    }
+}
+
+#[test]
+fn stretch_cuts_exactly_the_bonds_stretched_to_the_failure_strain() {
+    let (mut sim, failure_strain) = pulled_bar("stretch");
+    let mut stretched = Stretched::of(&sim, failure_strain);
+    let mut first_cut = None;
+    for step in 0..10_000 {
+        sim.step().unwrap();
+        stretched.record(&sim);
         // Cut: the stretched pairs, and every bond of a particle deleted as debris.
         let active = sim.active();
-        let of_deleted = (0..reference.len())
-            .flat_map(|i| neighbours.of(i).iter().map(move |&j| (i, j as usize)))
-            .filter(|&(i, j)| !(stretched.contains(&(i, j)) || active[i] && active[j]))
+        let of_deleted = (0..stretched.reference.len())
+            .flat_map(|i| stretched.neighbours.of(i).iter().map(move |&j| (i, j as usize)))
+            .filter(|&(i, j)| !(stretched.pairs.contains(&(i, j)) || active[i] && active[j]))
             .count();
         assert_eq!(sim.broken_bonds(), stretched.len() + of_deleted, "step {step}: cut against stretched bonds");
-        if first_cut.is_none() && !stretched.is_empty() {
+        if first_cut.is_none() && !stretched.pairs.is_empty() {
             first_cut = Some(step);
         }
         if first_cut.is_some_and(|f| step > f + 300) {
@@ -104,23 +126,11 @@ fn never_keeps_the_bonds_of_a_cracked_bar() {
 fn opening_parts_a_pulled_bar_at_the_failure_strain_and_dissipates_the_fracture_energy() {
     let (mut sim, failure_strain) = pulled_bar("opening");
     let reference = sim.reference_position().to_vec();
-    let neighbours = NeighbourList::build(&reference, sim.discretisation().support_m);
-    // Directed pairs whose stretch has ever reached the failure strain, tested as the rule does.
-    let mut stretched = BTreeSet::new();
+    let mut stretched = Stretched::of(&sim, failure_strain);
     let mut first_cut = None;
     for step in 0..20_000 {
         sim.step().unwrap();
-        let x = sim.position();
-        for i in 0..reference.len() {
-            for &j in neighbours.of(i) {
-                let j = j as usize;
-                let longest = norm(sub(reference[j], reference[i])) * failure_strain.exp();
-                let dx = sub(x[j], x[i]);
-                if dot(dx, dx) >= longest * longest {
-                    stretched.insert((i, j));
-                }
-            }
-        }
+        stretched.record(&sim);
         // No particle is deleted here, so every cut bond is one the rule cut: each must have reached
         // the failure strain.
         assert!(sim.active().iter().all(|&a| a), "step {step}: a particle of the pulled bar was deleted");
