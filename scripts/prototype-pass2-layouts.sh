@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The layout prototype of docs/PERFORMANCE.md ("Pass 2 in vector lanes"): builds
+# The layout prototype behind the tiles of docs/PERFORMANCE.md (its 2026-12-17 entry, in git): builds
 # scripts/prototype/pass2_layouts.rs for the x86-64 baseline (SSE2) and for x86-64-v3 (AVX2) and runs
 # both, with C's tiles at span 1,810 and at span 470 (XMID=1), pinned to core 0.
 set -euo pipefail

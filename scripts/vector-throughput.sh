@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# One core's clock and vector floating-point rate (docs/PERFORMANCE.md, "What bounds the pair
-# kernels"): builds scripts/prototype/vector_throughput.rs and runs it pinned to core 0.
+# One core's clock and vector floating-point rate (docs/PERFORMANCE.md, "Known
+# bounds"): builds scripts/prototype/vector_throughput.rs and runs it pinned to core 0.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=$(mktemp -d -t heterosph-vt.XXXXXX)
