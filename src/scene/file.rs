@@ -150,6 +150,10 @@ pub struct NumericsFile {
     /// compression; concrete only) or "never" (damage acts on the stress alone).
     #[serde(default)]
     pub separation: Separation,
+    /// Update the reference configuration once a bonded pair has moved apart by this many supports
+    /// (default 1; 0 keeps the initial reference: a pure total-Lagrangian run).
+    #[serde(default = "default_reference_update")]
+    pub reference_update: f64,
 }
 
 fn default_kappa() -> f64 {
@@ -174,4 +178,10 @@ fn default_alpha() -> f64 {
 }
 fn default_dt_safety() -> f64 {
     0.1
+}
+/// One support: a bonded pair that has moved apart by H has left each other's current kernel
+/// support, so the reference neighbourhood no longer describes the deformation around them. It is
+/// the scale of LAMMPS SMD's default threshold (its ghost cutoff, the support plus the skin).
+fn default_reference_update() -> f64 {
+    1.0
 }

@@ -416,6 +416,13 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
     if !(n.end_time_s.is_finite() && n.end_time_s > 0.0) {
         return Err(invalid(key("end_time_s"), n.end_time_s, "must be positive and finite"));
     }
+    if !(n.reference_update.is_finite() && n.reference_update >= 0.0) {
+        return Err(invalid(
+            key("reference_update"),
+            n.reference_update,
+            "must be zero (no update) or a positive, finite number of supports",
+        ));
+    }
     let output_interval = n.output_interval_s.unwrap_or(n.end_time_s / 100.0);
     if !(output_interval > 0.0 && output_interval <= n.end_time_s) {
         return Err(invalid(key("output_interval_s"), output_interval, "must be within (0, end_time_s]"));
@@ -432,5 +439,6 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
         output_interval,
         stop: n.stop,
         separation: n.separation,
+        reference_update: n.reference_update,
     })
 }

@@ -65,6 +65,10 @@ pub struct Numerics {
     pub stop: StopRule,
     /// How bonds separate: the rule that turns damage into cracks and debris.
     pub separation: Separation,
+    /// The reference configuration is updated once a bonded pair has moved apart by this many
+    /// supports H, (r - r0) / H (LAMMPS SMD's `*UPDATE_PAIRWISE`; docs/MODEL.md §1); 0 keeps the
+    /// initial one (default 1).
+    pub reference_update: f64,
 }
 
 /// How the bonds between particles separate (PHYSICS.md §1.9).

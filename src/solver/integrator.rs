@@ -142,8 +142,10 @@ pub struct RunSummary {
     pub deleted_particles: usize,
     /// The deleted particles by cause.
     pub deletions: Deletions,
-    /// Directed pairs whose bond was deleted.
+    /// Directed pairs whose bond was deleted, among the pairs of the last reference configuration.
     pub broken_bonds: usize,
+    /// How often the reference configuration was updated (docs/MODEL.md §1).
+    pub reference_updates: u64,
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
     pub max_relative_energy_error: f64,
@@ -191,11 +193,22 @@ pub struct Simulation {
     constants: ForceConstants,
     discretisation: Discretisation,
     constraints: Vec<Constraint>,
-    // Reference data, fixed for the run.
+    kernel: Kernel,
     mass: Vec<f64>,
+    /// The positions and volumes the run started from: what the exports and the energy books refer
+    /// to, whatever the reference configuration now is.
+    initial_position: Vec<Vec3>,
+    initial_volume: Vec<f64>,
+    // The reference configuration: the initial one until `update_reference` replaces it.
+    /// Reference volumes V_i, the weights of the SPH sums (m^3).
     volume: Vec<f64>,
+    /// Per particle, its reference volume over its initial one: det F of the reference updates so
+    /// far, so that J = dilation det F measures the volume from the start.
+    dilation: Vec<f64>,
     pairs: ReferencePairs,
     shape_inverse: Vec<Mat3>,
+    /// How often the reference configuration was updated.
+    reference_updates: u64,
     // State.
     /// Bond weights s_ij per directed pair, row by row: 1, or 0 once cut (damage acts on the stress).
     bonds: Vec<Vec<f64>>,
@@ -359,6 +372,7 @@ impl Simulation {
             viscosity_q2: numerics.viscosity_q2,
             hourglass_alpha: numerics.hourglass_alpha,
         };
+        let (initial_position, initial_volume) = (body.position.clone(), body.volume.clone());
         let mut sim = Simulation {
             numerics,
             material,
@@ -369,8 +383,13 @@ impl Simulation {
             velocity_estimate: body.velocity.clone(),
             velocity: body.velocity,
             mass: body.mass,
+            initial_position,
+            initial_volume,
             volume: body.volume,
+            dilation: vec![1.0; n],
+            kernel,
             pairs,
+            reference_updates: 0,
             shape_inverse,
             tiles,
             stale_bond_rows: vec![true; n],
@@ -441,8 +460,14 @@ impl Simulation {
         self.discretisation
     }
 
+    /// The positions the run started from (m).
     pub fn reference_position(&self) -> &[Vec3] {
-        self.pairs.reference()
+        &self.initial_position
+    }
+
+    /// How often the reference configuration was updated so far.
+    pub fn reference_updates(&self) -> u64 {
+        self.reference_updates
     }
 
     pub fn position(&self) -> &[Vec3] {
@@ -457,9 +482,9 @@ impl Simulation {
         &self.mass
     }
 
-    /// Reference volumes V_i (m^3).
+    /// Initial volumes V_i (m^3), those of `reference_position`.
     pub fn volume(&self) -> &[f64] {
-        &self.volume
+        &self.initial_volume
     }
 
     /// Cauchy stress of particle i in the current frame (Pa, tension positive).
@@ -508,14 +533,14 @@ impl Simulation {
     pub fn stable_time_step(&self) -> f64 {
         let (material, points, det_f, active, hourglass) =
             (&self.material, &self.material_point, &self.det_f, &self.active, &self.hourglass_speed);
-        let strength = &self.strength_factor;
+        let (strength, dilation) = (&self.strength_factor, &self.dilation);
         let fastest_wave = (0..points.len())
             .into_par_iter()
             .map(|i| {
                 if !active[i] {
                     return 0.0;
                 }
-                let c = material.wave_speed_of(&points[i], det_f[i], strength[i]);
+                let c = material.wave_speed_of(&points[i], dilation[i] * det_f[i], strength[i]);
                 (c * c + hourglass[i] * hourglass[i]).sqrt()
             })
             .reduce(|| 0.0, f64::max);
@@ -610,6 +635,9 @@ impl Simulation {
         // weights, or the booked stress power and the forces' work differ by P ds/dt every step (a
         // first-order energy error that reached 30 % of E0 where crushed particles lose their bonds).
         let bonding = Instant::now();
+        if self.reference_update_due() {
+            self.update_reference();
+        }
         self.update_bonds();
         let bonded = Instant::now();
         self.compute_stress(dt);
@@ -683,6 +711,104 @@ impl Simulation {
                 }
             }
         }
+    }
+
+    /// Whether a bonded pair of active particles has moved apart by `reference_update` supports
+    /// since the reference configuration was set: (r - r0) / H beyond it (LAMMPS SMD's
+    /// `*UPDATE_PAIRWISE`). r - r0 <= |u_i| + |u_j| for the displacements u from the reference, so
+    /// only the rows of a particle displaced by half that are read.
+    fn reference_update_due(&self) -> bool {
+        let ratio = self.numerics.reference_update;
+        if ratio == 0.0 {
+            return false;
+        }
+        let reach = ratio * self.constants.support;
+        let (pairs, bonds, x, active) = (&self.pairs, &self.bonds, &self.position, &self.active);
+        let x0 = pairs.reference();
+        (0..x.len()).into_par_iter().any(|i| {
+            let u = sub(x[i], x0[i]);
+            if !(active[i] && dot(u, u) > 0.25 * reach * reach) {
+                return false;
+            }
+            let row = pairs.of(i);
+            row.partner.iter().zip(row.r0).zip(&bonds[i]).any(|((&j, &r0), &bond)| {
+                let dx = sub(x[j as usize], x[i]);
+                bond > 0.0 && active[j as usize] && dot(dx, dx) > (r0 + reach) * (r0 + reach)
+            })
+        })
+    }
+
+    /// The reference configuration becomes the current one (LAMMPS SMD's
+    /// `fix smd/tlsph_reference_configuration`; Vignjevic, Reveles & Campbell 2006): X := x, F := I,
+    /// V := J V, and the pairs are found again among the active particles. The material keeps its
+    /// history, its unrotated stress turned into the current frame (the new reference's unrotated
+    /// frame). A pair of the old reference keeps its bond, cut or not; a new pair is bonded unless
+    /// the crack band of one of its particles has opened, so that no crack heals. Both rows of a
+    /// pair get the same weight. A particle left without a neighbourhood that spans space is
+    /// deleted as in a bond update.
+    fn update_reference(&mut self) {
+        let n = self.position.len();
+        let (active, f, det_f) = (&self.active, &self.deformation_gradient, &self.det_f);
+        (&mut self.material_point, &mut self.dilation, &mut self.volume).into_par_iter().enumerate().for_each(
+            |(i, (point, dilation, volume))| {
+                if !active[i] {
+                    return;
+                }
+                // An active particle's F has a polar decomposition (pass 1 deletes the others).
+                if let Some((rotation, _)) = f[i].polar_decomposition() {
+                    let turn = |m: &Mat3| rotation.matmul(m).matmul(&rotation.transpose());
+                    point.stress = turn(&point.stress);
+                    point.effective_stress = turn(&point.effective_stress);
+                }
+                *dilation *= det_f[i];
+                *volume = self.initial_volume[i] * *dilation;
+            },
+        );
+        let neighbours = NeighbourList::build_among(&self.position, self.kernel.support(), &self.active);
+        let pairs = ReferencePairs::build(&self.position, &neighbours, &self.kernel);
+        let (old, old_bonds, old_cut) = (&self.pairs, &self.bonds, &self.cut_distance);
+        let (points, limit) = (&self.material_point, &self.failure_strain);
+        let open = |k: usize| points[k].tensile_history >= limit[k];
+        let rows: Vec<(Vec<f64>, Vec<f64>)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let old_row = old.of(i);
+                pairs
+                    .of(i)
+                    .partner
+                    .iter()
+                    .map(|&j| match old_row.find(j as usize) {
+                        Some(k) => (old_bonds[i][k], old_cut[i][k]),
+                        None if open(i) || open(j as usize) => (0.0, f64::INFINITY),
+                        None => (1.0, f64::INFINITY),
+                    })
+                    .unzip()
+            })
+            .collect();
+        (self.bonds, self.cut_distance) = rows.into_iter().unzip();
+        for (loose, row) in self.loose.iter_mut().zip(&self.bonds) {
+            *loose |= row.contains(&0.0);
+        }
+        self.tiles = PairTiles::build(&pairs, self.discretisation.spacing_m, &self.mass, &self.volume);
+        self.stale_bond_rows.fill(true);
+        self.hourglass_speed = hourglass_wave_speeds(
+            &pairs,
+            &self.mass,
+            &self.volume,
+            self.discretisation.spacing_m,
+            self.numerics.hourglass_alpha * self.material.elastic().youngs_modulus(),
+            self.kernel.support(),
+        );
+        self.pairs = pairs;
+        for (i, f) in self.deformation_gradient.iter_mut().enumerate() {
+            if self.active[i] {
+                *f = Mat3::IDENTITY;
+                self.det_f[i] = 1.0;
+            }
+        }
+        self.row_changed.clone_from(&self.active);
+        self.rebuild_shape_inverses();
+        self.reference_updates += 1;
     }
 
     /// Deletes the particles whose det F left [DET_F_MIN, DET_F_MAX] (LAMMPS SMD's rule): they keep
@@ -934,7 +1060,7 @@ impl Simulation {
             tiles.sum_gradients(bonds, &mut self.stale_bond_rows, x, v_half);
         }
         let lanes = self.tiles.as_ref();
-        let strength = &self.strength_factor;
+        let (strength, dilation) = (&self.strength_factor, &self.dilation);
         // Groups of LANES particles in index order, so the groups, and each particle's bits, do not
         // depend on the thread count.
         (
@@ -963,6 +1089,7 @@ impl Simulation {
                         sums,
                         shape_inverse: &b[i],
                         reference_volume: volume[i],
+                        dilation: dilation[i],
                         band_width: crack_band[i],
                         strength: strength[i],
                     });
@@ -1063,7 +1190,10 @@ impl Simulation {
         let bonded =
             |a: usize, b: usize| active[a] && active[b] && pairs.of(a).find(b).is_some_and(|k| bonds[a][k] > 0.0);
         self.collisions.find(law, &self.position, &self.loose, bonded);
-        let (x, x0, v, mass) = (&self.position, self.pairs.reference(), &self.velocity_estimate, &self.mass);
+        // The touch distance of a pair comes from where it started, whatever the reference now is: a
+        // reference update must not move where contact begins (a compressed pair would lose its
+        // spring's energy).
+        let (x, x0, v, mass) = (&self.position, &self.initial_position, &self.velocity_estimate, &self.mass);
         for &(a, b) in &self.collisions.pairs {
             let (a, b) = (a as usize, b as usize);
             let cut_at = pairs.of(a).find(b).map_or(f64::INFINITY, |k| self.cut_distance[a][k]);
@@ -1103,9 +1233,10 @@ impl Simulation {
     fn energy_partition(&self) -> EnergyPartition {
         let mut p = EnergyPartition::default();
         for (i, point) in self.material_point.iter().enumerate() {
-            let volume = self.volume[i];
+            // The books are per initial volume (`kinematics::update_material_point`).
+            let (volume, det_f) = (self.initial_volume[i], self.dilation[i] * self.det_f[i]);
             // A deleted particle keeps the strain energy it had (its internal energy stays booked).
-            p.strain_j += volume * self.material.strain_energy_density(point, self.det_f[i], self.strength_factor[i]);
+            p.strain_j += volume * self.material.strain_energy_density(point, det_f, self.strength_factor[i]);
             if !self.active[i] {
                 let v = self.velocity[i];
                 p.fragment_kinetic_j += 0.5 * self.mass[i] * dot(v, v);
@@ -1283,6 +1414,7 @@ impl Simulation {
             deleted_particles: self.active.iter().filter(|&&a| !a).count(),
             deletions: self.deletions,
             broken_bonds: self.broken_bonds(),
+            reference_updates: self.reference_updates,
             energy: self.energy(),
             max_relative_energy_error,
             phase_times: self.phase_times,

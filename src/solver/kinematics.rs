@@ -157,8 +157,11 @@ pub struct StressState {
 }
 
 /// Advances one particle's stress over dt from its F and Ḟ. The internal energy grows by the stress
-/// power J V0 sigma : d, integrated with the mid-step stress (exact for the linear law). `lanes`
-/// repeats this operation for operation; change both.
+/// power J V0 sigma : d, integrated with the mid-step stress (exact for the linear law). F maps the
+/// particle's reference configuration, of volume `reference_volume`, which a reference update
+/// (docs/MODEL.md §1) resets; `dilation` is that volume over the initial one, so that the material
+/// books its nominal stress per initial volume with J = dilation det F. `lanes` repeats this
+/// operation for operation; change both.
 #[allow(clippy::too_many_arguments)] // one particle's inputs, each a different field
 pub fn update_material_point(
     material: &Material,
@@ -167,6 +170,7 @@ pub fn update_material_point(
     f_rate: Mat3,
     shape_inverse: &Mat3,
     reference_volume: f64,
+    dilation: f64,
     band_width: f64,
     strength: f64,
     dt: f64,
@@ -181,7 +185,7 @@ pub fn update_material_point(
     let velocity_gradient = f_rate.matmul(&f_inv);
     let rate = rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&rotation);
     let old_stress = point.stress;
-    material.update(point, &rate, det_f, dt, band_width, strength);
+    material.update(point, &rate, dilation * det_f, dt, band_width, strength);
     point.internal_energy += dt * det_f * reference_volume * ((old_stress + point.stress) * 0.5).contract(&rate);
     let cauchy = rotation.matmul(&point.stress).matmul(&rotation.transpose());
     let pk1 = cauchy.matmul(&f_inv.transpose()) * det_f;

@@ -55,6 +55,21 @@ impl NeighbourList {
         from_rows(rows)
     }
 
+    /// `build` over the particles marked in `include` alone, in the indices of all: an excluded
+    /// particle has no partners and is no one's. Debris flown far from the body then does not
+    /// stretch the cell grid.
+    pub fn build_among(positions: &[Vec3], support: f64, include: &[bool]) -> NeighbourList {
+        let kept: Vec<u32> = (0..positions.len() as u32).filter(|&i| include[i as usize]).collect();
+        let compact: Vec<Vec3> = kept.iter().map(|&i| positions[i as usize]).collect();
+        let inner = NeighbourList::build(&compact, support);
+        // The kept indices ascend, so the rows stay sorted.
+        let mut rows = vec![Vec::new(); positions.len()];
+        for (k, &i) in kept.iter().enumerate() {
+            rows[i as usize] = inner.of(k).iter().map(|&j| kept[j as usize]).collect();
+        }
+        from_rows(rows)
+    }
+
     /// The O(n^2) reference search the cell grid is checked against.
     pub fn build_naive(positions: &[Vec3], support: f64) -> NeighbourList {
         let support_sq = support * support;

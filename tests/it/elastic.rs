@@ -60,6 +60,11 @@ fn confined_wave_travels_at_the_p_wave_speed_with_the_acoustic_amplitude() {
 }
 
 fn vibrating_block(viscosity: bool) -> Scene {
+    vibrating_block_with(viscosity, "")
+}
+
+/// The cantilever with more `[numerics]` lines.
+fn vibrating_block_with(viscosity: bool, numerics: &str) -> Scene {
     let q = if viscosity { "" } else { "viscosity_q1 = 0.0\nviscosity_q2 = 0.0" };
     scene(&format!(
         "{PAPER_CONCRETE}
@@ -72,6 +77,7 @@ fn vibrating_block(viscosity: bool) -> Scene {
         faces = [\"x_min\"]
         [numerics]
         {q}
+        {numerics}
         end_time_s = 1.3e-4
         output_interval_s = 2e-6
         "
@@ -80,17 +86,38 @@ fn vibrating_block(viscosity: bool) -> Scene {
 
 #[test]
 fn elastic_vibration_without_viscosity_conserves_energy() {
+    let summary = vibration_without_viscosity(vibrating_block(false));
+    let e0 = summary.energy.initial_j;
+    println!("hourglass {:.3e} of E0", summary.energy.hourglass_j / e0);
+    assert!(summary.energy.hourglass_j.abs() < 0.01 * e0, "hourglass took {} J", summary.energy.hourglass_j);
+    // The default threshold is never reached by an elastic vibration: the run is total-Lagrangian.
+    assert_eq!(summary.reference_updates, 0);
+}
+
+/// The same vibration with its reference configuration updated every few steps (a ten-thousandth of
+/// a support, where the block's pairs move by a few thousandths of one), while it bends: the update
+/// keeps the stress (turned with the particle) and moves the volumes with J, so it neither makes nor
+/// takes energy. Without hourglass control: an update resets the springs' reference, and the energy
+/// they held is lost to them (docs/MODEL.md §1), which would hide what the update itself does.
+#[test]
+fn elastic_vibration_conserves_energy_across_reference_updates() {
+    let summary =
+        vibration_without_viscosity(vibrating_block_with(false, "hourglass_alpha = 0.0\nreference_update = 1e-4"));
+    assert_eq!(summary.energy.hourglass_j, 0.0);
+    // The test means something only if the reference really moved, many times over the run.
+    assert!(summary.reference_updates > 100, "{} reference updates", summary.reference_updates);
+}
+
+fn vibration_without_viscosity(scene: Scene) -> heterosph::solver::RunSummary {
     // A cantilevered block set moving at t = 0: its kinetic energy turns into strain energy and back
     // through many wave reflections and bending.
-    let summary = Simulation::new(vibrating_block(false).setup()).unwrap().run();
+    let summary = Simulation::new(scene.setup()).unwrap().run();
     assert_eq!(summary.stop_reason, StopReason::EndTime);
     assert!(summary.steps >= 2000, "{} steps", summary.steps);
     let e0 = summary.energy.initial_j;
     println!(
-        "{} steps, max energy error {:.3e}, hourglass {:.3e} of E0",
-        summary.steps,
-        summary.max_relative_energy_error,
-        summary.energy.hourglass_j / e0
+        "{} steps, {} reference updates, max energy error {:.3e}",
+        summary.steps, summary.reference_updates, summary.max_relative_energy_error
     );
     let peak_internal = summary.history.iter().map(|s| s.energy.internal_j).fold(0.0, f64::max);
     // The test means something only if most of the energy really went through the strain.
@@ -98,7 +125,7 @@ fn elastic_vibration_without_viscosity_conserves_energy() {
     // 0.5 % over >= 2000 steps (the issue's bound); Verlet's error is bounded and O(dt^2), and
     // the hourglass term is booked, not hidden.
     assert!(summary.max_relative_energy_error < 5e-3, "energy error {:e}", summary.max_relative_energy_error);
-    assert!(summary.energy.hourglass_j.abs() < 0.01 * e0, "hourglass took {} J", summary.energy.hourglass_j);
+    summary
 }
 
 #[test]

@@ -64,3 +64,23 @@ fn paper_lattice_has_the_expected_neighbour_counts() {
     assert_eq!(list.partners.len() as i64, expected, "directed pairs (PHYSICS.md §1.2: 4.09 M)");
     assert_eq!((list.mean_count() * 10.0).round() / 10.0, 50.4);
 }
+
+#[test]
+fn a_search_among_some_particles_is_the_full_search_without_the_others() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut points: Vec<Vec3> = (0..800).map(|_| [0.1, 0.08, 0.05].map(|l| l * rng.random::<f64>())).collect();
+    let include: Vec<bool> = (0..points.len()).map(|i| i % 3 != 1).collect();
+    // The excluded particles flown far off: they must neither appear nor stretch the grid.
+    for (p, _) in points.iter_mut().zip(&include).filter(|(_, keep)| !**keep) {
+        p[0] += 1e3;
+    }
+    let support = 0.012;
+    let among = NeighbourList::build_among(&points, support, &include);
+    let full = NeighbourList::build_naive(&points, support);
+    for i in 0..points.len() {
+        let expected: Vec<u32> =
+            if include[i] { full.of(i).iter().copied().filter(|&j| include[j as usize]).collect() } else { vec![] };
+        assert_eq!(among.of(i), expected.as_slice(), "particle {i}");
+    }
+    assert!(among.partners.len() > 1000, "{} pairs", among.partners.len());
+}

@@ -25,6 +25,8 @@ pub struct PointInputs<'a> {
     pub sums: GradientSums,
     pub shape_inverse: &'a Mat3,
     pub reference_volume: f64,
+    /// The reference volume over the initial one (`update_material_point`).
+    pub dilation: f64,
     pub band_width: f64,
     pub strength: f64,
 }
@@ -96,6 +98,7 @@ fn update(
                 f_rate.lane(l),
                 p.shape_inverse,
                 p.reference_volume,
+                p.dilation,
                 p.band_width,
                 p.strength,
                 dt,
@@ -103,7 +106,7 @@ fn update(
             continue;
         }
         old_stress[l] = point.stress;
-        material.update(point, &rate.lane(l), polar.det[l], dt, p.band_width, p.strength);
+        material.update(point, &rate.lane(l), p.dilation * polar.det[l], dt, p.band_width, p.strength);
         new_stress[l] = point.stress;
     }
 
@@ -427,6 +430,8 @@ mod tests {
                             sums: *sums,
                             shape_inverse: b,
                             reference_volume: 1.25e-7,
+                            // An updated reference (a dilated one) in some groups.
+                            dilation: [1.0, 0.93][g % 2],
                             band_width: 5e-3,
                             strength: [1.0, 0.8][g % 2],
                         })
@@ -447,6 +452,7 @@ mod tests {
                             f_rate,
                             p.shape_inverse,
                             p.reference_volume,
+                            p.dilation,
                             p.band_width,
                             p.strength,
                             DT,
