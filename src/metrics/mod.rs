@@ -124,7 +124,7 @@ fn projectile_outcome(scene: &Scene, summary: &RunSummary) -> Option<ProjectileO
 fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> DamageMeasures {
     let [nx, ny, nz] = lattice.counts;
     let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
-    let volume = sim.volume();
+    let volume = sim.initial_volume();
     let total: f64 = volume.iter().sum();
     // A fold from +0.0, not `sum`: the sum of no terms is -0.0, which an undamaged block would report.
     let damaged_fraction_1 = cracked.iter().zip(volume).filter(|(c, _)| **c).fold(0.0, |sum, (_, v)| sum + v) / total;

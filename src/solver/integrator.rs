@@ -483,7 +483,7 @@ impl Simulation {
     }
 
     /// Initial volumes V_i (m^3), those of `reference_position`.
-    pub fn volume(&self) -> &[f64] {
+    pub fn initial_volume(&self) -> &[f64] {
         &self.initial_volume
     }
 

@@ -36,7 +36,7 @@ fn pulled_bar(separation: &str) -> (Simulation, f64) {
     let Material::Concrete(concrete) = s.material else { panic!("not concrete") };
     let sim = Simulation::new(s.setup()).unwrap();
     // Every particle has the same volume, so the same crack band and failure strain.
-    let failure_strain = concrete.failure_strain(sim.volume()[0].cbrt());
+    let failure_strain = concrete.failure_strain(sim.initial_volume()[0].cbrt());
     (sim, failure_strain)
 }
 
@@ -146,7 +146,7 @@ fn opening_parts_a_pulled_bar_at_the_failure_strain_and_dissipates_the_fracture_
     // The fracture work of each particle layer across the bar (2 mm apart along x).
     let mut layers = [0.0f64; 20];
     for (i, x) in reference.iter().enumerate() {
-        layers[(x[0] / 0.002) as usize] += sim.material_point(i).fracture_work * sim.volume()[i];
+        layers[(x[0] / 0.002) as usize] += sim.material_point(i).fracture_work * sim.initial_volume()[i];
     }
     let fracture_area = 83.25 * 0.01 * 0.01;
     let total = sim.energy().partition.fracture_j;
