@@ -18,6 +18,7 @@ use super::tensor::{Mat3, Vec3, dot, norm, scale, sub, symmetric_eigen};
 use super::tiles::PairTiles;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// A particle faster than this multiple of (c_p + the fastest initial or prescribed speed) means the
@@ -212,11 +213,12 @@ pub struct Simulation {
     // State.
     /// Bond weights s_ij per directed pair, row by row: 1, or 0 once cut (damage acts on the stress).
     bonds: Vec<Vec<f64>>,
-    /// Per directed pair, as `bonds`: the distance of a pair whose bond went with a deleted particle,
-    /// at that moment (infinite otherwise). Its contact touches from there: a pair cut while
+    /// Per pair (lower index first) whose bond was cut, or that a reference update found unbonded:
+    /// its distance at that moment. Its contact touches from there at most: a pair cut or met while
     /// compressed starts its contact free of stress instead of with the penalty spring's energy of
-    /// an overlap the continuum had compacted plastically.
-    cut_distance: Vec<Vec<f64>>,
+    /// an overlap the continuum had compacted plastically. Kept apart from the rows, which a
+    /// reference update rebuilds without the deleted particles.
+    cut_distance: BTreeMap<(u32, u32), f64>,
     /// Both passes' pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows.
     tiles: Option<PairTiles>,
     /// Per particle: its bond row changed since the lanes last read it.
@@ -393,7 +395,7 @@ impl Simulation {
             shape_inverse,
             tiles,
             stale_bond_rows: vec![true; n],
-            cut_distance: bonds.iter().map(|row| vec![f64::INFINITY; row.len()]).collect(),
+            cut_distance: BTreeMap::new(),
             bonds,
             active: vec![true; n],
             row_changed: vec![false; n],
@@ -766,10 +768,10 @@ impl Simulation {
         );
         let neighbours = NeighbourList::build_among(&self.position, self.kernel.support(), &self.active);
         let pairs = ReferencePairs::build(&self.position, &neighbours, &self.kernel);
-        let (old, old_bonds, old_cut) = (&self.pairs, &self.bonds, &self.cut_distance);
+        let (old, old_bonds) = (&self.pairs, &self.bonds);
         let (points, limit) = (&self.material_point, &self.failure_strain);
         let open = |k: usize| points[k].tensile_history >= limit[k];
-        let rows: Vec<(Vec<f64>, Vec<f64>)> = (0..n)
+        self.bonds = (0..n)
             .into_par_iter()
             .map(|i| {
                 let old_row = old.of(i);
@@ -778,16 +780,20 @@ impl Simulation {
                     .partner
                     .iter()
                     .map(|&j| match old_row.find(j as usize) {
-                        Some(k) => (old_bonds[i][k], old_cut[i][k]),
-                        None if open(i) || open(j as usize) => (0.0, f64::INFINITY),
-                        None => (1.0, f64::INFINITY),
+                        Some(k) => old_bonds[i][k],
+                        None if open(i) || open(j as usize) => 0.0,
+                        None => 1.0,
                     })
-                    .unzip()
+                    .collect()
             })
             .collect();
-        (self.bonds, self.cut_distance) = rows.into_iter().unzip();
-        for (loose, row) in self.loose.iter_mut().zip(&self.bonds) {
+        for (i, (loose, row)) in self.loose.iter_mut().zip(&self.bonds).enumerate() {
             *loose |= row.contains(&0.0);
+            // A new unbonded pair touches from where it is (the map keeps an older pair's entry).
+            for (&j, _) in pairs.of(i).partner.iter().zip(row).filter(|&(&j, &bond)| bond == 0.0 && i < j as usize) {
+                let d = norm(sub(self.position[j as usize], self.position[i]));
+                self.cut_distance.entry((i as u32, j)).or_insert(d);
+            }
         }
         self.tiles = PairTiles::build(&pairs, self.discretisation.spacing_m, &self.mass, &self.volume);
         self.stale_bond_rows.fill(true);
@@ -913,11 +919,14 @@ impl Simulation {
             }
         }
         let visit = &self.visit;
-        (&mut self.bonds, &mut self.row_changed, &mut self.loose).into_par_iter().enumerate().for_each(
-            |(i, (row, row_changed, loose))| {
+        let cut_pairs: Vec<(u32, u32)> = (&mut self.bonds, &mut self.row_changed, &mut self.loose)
+            .into_par_iter()
+            .enumerate()
+            .flat_map_iter(|(i, (row, row_changed, loose))| {
                 *row_changed = false;
+                let mut cut_pairs = Vec::new();
                 if !(active[i] && visit[i]) {
-                    return;
+                    return cut_pairs;
                 }
                 let pairs = pairs.of(i);
                 for ((bond, &j), &r0) in row.iter_mut().zip(pairs.partner).zip(pairs.r0) {
@@ -943,10 +952,15 @@ impl Simulation {
                         *bond = 0.0;
                         *row_changed = true;
                         *loose = true;
+                        if i < j {
+                            cut_pairs.push((i as u32, j as u32));
+                        }
                     }
                 }
-            },
-        );
+                cut_pairs
+            })
+            .collect();
+        self.record_cut_distances(cut_pairs);
         // A deleted particle's bonds go too, which may leave a neighbour below the fraction in turn.
         loop {
             let mut separated = false;
@@ -982,24 +996,37 @@ impl Simulation {
         self.rebuild_shape_inverses();
     }
 
+    /// Where the contact of pairs (i < j) whose bonds were just cut begins: their distance now.
+    fn record_cut_distances(&mut self, cut: Vec<(u32, u32)>) {
+        let x = &self.position;
+        for (i, j) in cut {
+            self.cut_distance.insert((i, j), norm(sub(x[j as usize], x[i as usize])));
+        }
+    }
+
     /// Cuts every bond of a deleted particle, flagging the rows it changes (and leaving the other
     /// flags as they are).
     fn cut_bonds_of_deleted(&mut self) {
-        let (active, pairs, x) = (&self.active, &self.pairs, &self.position);
-        (&mut self.bonds, &mut self.cut_distance, &mut self.row_changed, &mut self.loose)
+        let (active, pairs) = (&self.active, &self.pairs);
+        let cut: Vec<(u32, u32)> = (&mut self.bonds, &mut self.row_changed, &mut self.loose)
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (row, cut_at, row_changed, loose))| {
-                for ((bond, cut_at), &j) in row.iter_mut().zip(cut_at.iter_mut()).zip(pairs.of(i).partner) {
-                    let j = j as usize;
-                    if *bond != 0.0 && !(active[i] && active[j]) {
+            .flat_map_iter(|(i, (row, row_changed, loose))| {
+                let mut cut = Vec::new();
+                for (bond, &j) in row.iter_mut().zip(pairs.of(i).partner) {
+                    if *bond != 0.0 && !(active[i] && active[j as usize]) {
                         *bond = 0.0;
-                        *cut_at = norm(sub(x[j], x[i]));
                         *row_changed = true;
                         *loose = true;
+                        if i < j as usize {
+                            cut.push((i as u32, j));
+                        }
                     }
                 }
-            });
+                cut
+            })
+            .collect();
+        self.record_cut_distances(cut);
     }
 
     /// Rebuilds the shape inverses of the rows flagged in `row_changed` and deletes a particle whose
@@ -1196,7 +1223,7 @@ impl Simulation {
         let (x, x0, v, mass) = (&self.position, &self.initial_position, &self.velocity_estimate, &self.mass);
         for &(a, b) in &self.collisions.pairs {
             let (a, b) = (a as usize, b as usize);
-            let cut_at = pairs.of(a).find(b).map_or(f64::INFINITY, |k| self.cut_distance[a][k]);
+            let cut_at = self.cut_distance.get(&(a as u32, b as u32)).copied().unwrap_or(f64::INFINITY);
             let touch = law.touch_distance(sub(x0[b], x0[a])).min(cut_at);
             let f = law.force_parts(sub(x[b], x[a]), sub(v[b], v[a]), mass[a], mass[b], touch);
             for (particle, sign) in [(a, 1.0), (b, -1.0)] {
