@@ -74,7 +74,7 @@ pub fn main() -> ExitCode {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,
         Ok(Outcome::Failed) => ExitCode::from(1),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            crate::run::log::line(&format!("error: {e:#}"));
             ExitCode::from(2)
         }
     }

@@ -94,7 +94,16 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
         })
         .collect();
     let scope = store.shard.map_or(String::new(), |s| format!(" (shard {s}: {} of them)", jobs.len()));
-    eprintln!("{}: {}{scope}; {} to run in {}", plan.campaign, plan.description, pending.len(), store.dir.display());
+    let log_path = store.dir.join("campaign.log");
+    crate::run::log::to_file(&log_path)
+        .map_err(|e| anyhow!("{}: cannot open the campaign's log: {e}", log_path.display()))?;
+    crate::run::log::line(&format!(
+        "{}: {}{scope}; {} to run in {}",
+        plan.campaign,
+        plan.description,
+        pending.len(),
+        store.dir.display()
+    ));
     if pending.is_empty() {
         // Nothing to do (a shard that already finished, re-run after another task failed): no files
         // are touched, not even the manifest.
@@ -125,7 +134,7 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     let status = store.status(plan);
     let failed_now = reports.iter().filter(|r| r.status == JobStatus::Failed).count();
-    eprintln!(
+    crate::run::log::line(&format!(
         "{}{}: {} done, {} failed, {} pending of {} ({} ran, {} failed in this run)",
         plan.campaign,
         store.shard.map_or(String::new(), |s| format!(" shard {s}")),
@@ -135,13 +144,16 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
         status.total,
         reports.len(),
         failed_now
-    );
+    ));
     if crate::run::interrupt::requested() {
         let again = match store.shard {
             Some(s) => format!("the same `submit --shard {s}`"),
             None => format!("`heterosph resume {}`", store.dir.display()),
         };
-        eprintln!("{}: interrupted; {} jobs left uncommitted: {again} finishes them", plan.campaign, status.pending);
+        crate::run::log::line(&format!(
+            "{}: interrupted; {} jobs left uncommitted: {again} finishes them",
+            plan.campaign, status.pending
+        ));
     }
     Ok(outcome(&status))
 }

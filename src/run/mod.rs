@@ -4,6 +4,7 @@
 
 pub mod frames;
 pub mod interrupt;
+pub mod log;
 pub mod pool;
 pub mod progress;
 

@@ -115,7 +115,7 @@ pub fn run_jobs(
             if outcome.as_ref().is_ok_and(|(s, _, f)| {
                 s.stop_reason == StopReason::Interrupted || (f.is_some() && interrupt::requested())
             }) {
-                eprintln!("job {} #{} interrupted: not committed", job.id, job.index);
+                super::log::line(&format!("job {} #{} interrupted: not committed", job.id, job.index));
                 return Vec::new();
             }
             let (status, reason, summary, metrics) = match &outcome {

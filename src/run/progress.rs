@@ -38,21 +38,22 @@ impl Progress {
         let (done, failures) = (state.0, state.1);
         match &self.bar {
             Some(bar) => {
+                super::log::line_to_file(line);
                 bar.println(line);
                 bar.set_message(format!("{failures} failed"));
                 bar.set_position(done as u64);
             }
             None => {
-                eprintln!("{line}");
+                super::log::line(line);
                 let now = Instant::now();
                 if now.duration_since(state.2) >= PLAIN_INTERVAL || done == self.total {
                     state.2 = now;
                     let elapsed = self.started.elapsed().as_secs_f64();
                     let eta = elapsed / done as f64 * (self.total - done) as f64;
-                    eprintln!(
+                    super::log::line(&format!(
                         "progress: {done}/{} jobs, {failures} failed, {elapsed:.0} s elapsed, ETA {eta:.0} s",
                         self.total
-                    );
+                    ));
                 }
             }
         }

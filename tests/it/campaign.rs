@@ -306,3 +306,31 @@ fn parquet_tables_open_in_pyarrow() {
     assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `submit ... 2>&1 | head -1`: the reader of both streams goes away at once. The campaign must go on
+/// as if its terminal had gone, commit every job, and write its log to the campaign's log file.
+#[test]
+fn a_closed_output_pipe_loses_no_job() {
+    let dir = temp_dir("pipe");
+    let path = quick_campaign(&dir, "pipe", "");
+    let out = dir.join("out");
+    let mut child = heterosph()
+        .args(["submit", "--threads", "2", "--out"])
+        .arg(&out)
+        .arg(&path)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Both read ends closed before the first line is written.
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(0), "submit with its output pipe closed");
+    let status = heterosph().arg("status").arg(&out).output().unwrap();
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains("done 6  failed 0  pending 0  total 6"), "{text}");
+    let log = std::fs::read_to_string(out.join("campaign.log")).unwrap();
+    assert_eq!(log.lines().filter(|l| l.contains(") Ok, V_r")).count(), 6, "{log}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
