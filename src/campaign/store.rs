@@ -78,8 +78,11 @@ pub struct Store {
 pub struct Status {
     pub done: usize,
     pub failed: usize,
+    /// The jobs to run: none committed yet, or a corrupt record.
     pub pending: usize,
     pub total: usize,
+    /// The corrupt records among the pending, each "FILE: why" (`Record::Corrupt`).
+    pub corrupt: Vec<String>,
 }
 
 impl Store {
@@ -178,11 +181,51 @@ pub fn record_plan(dir: &Path, campaign_text: &str, plan: &Plan) -> Result<()> {
     Ok(())
 }
 
-/// A job's committed header under `dir`, if its result.json is there, parses and belongs to the plan.
+/// What a job's result.json under `dir` is, as every reader sees it.
+pub enum Record {
+    /// None there, or one committed under an earlier plan (a changed campaign): the job is to run.
+    Missing,
+    Committed(CommitHeader),
+    /// A file that cannot be this job's result (truncated, garbage, another job's, an ok result
+    /// without its metrics): the file, and why. The job is to run again.
+    Corrupt(PathBuf, String),
+}
+
+/// Reads the record of `job`. A record must name the job's id, which is the digest of its resolved
+/// scene and seed, so a copy of another job's result is refused.
+pub fn record(dir: &Path, job: &Job, plan_hash: &str) -> Record {
+    let path = dir.join("jobs").join(&job.id).join("result.json");
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Record::Missing,
+        Err(e) => return Record::Corrupt(path, format!("cannot be read ({e})")),
+    };
+    let value: serde_json::Value = match serde_json::from_str(&text) {
+        Ok(v) => v,
+        Err(e) => return Record::Corrupt(path, format!("does not parse ({e}): truncated or not a result")),
+    };
+    let header: CommitHeader = match serde_json::from_value(value.clone()) {
+        Ok(h) => h,
+        Err(e) => return Record::Corrupt(path, format!("has no commit header ({e})")),
+    };
+    if header.job_id != job.id {
+        return Record::Corrupt(path, format!("is the record of job {}, not of {}", header.job_id, job.id));
+    }
+    if header.plan_hash != plan_hash {
+        return Record::Missing;
+    }
+    if header.status == JobStatus::Ok && !value.get("metrics").is_some_and(|m| m.is_object()) {
+        return Record::Corrupt(path, "is ok but has no metrics".into());
+    }
+    Record::Committed(header)
+}
+
+/// A job's committed header under `dir`, if its result.json is a sound record of it under the plan.
 pub fn committed(dir: &Path, job: &Job, plan_hash: &str) -> Option<CommitHeader> {
-    let text = std::fs::read_to_string(dir.join("jobs").join(&job.id).join("result.json")).ok()?;
-    let header: CommitHeader = serde_json::from_str(&text).ok()?;
-    (header.plan_hash == plan_hash && header.job_id == job.id).then_some(header)
+    match record(dir, job, plan_hash) {
+        Record::Committed(header) => Some(header),
+        Record::Missing | Record::Corrupt(..) => None,
+    }
 }
 
 /// Counts done, failed and pending jobs of `plan` from the files under `dir` (no lock needed): every
@@ -196,10 +239,14 @@ pub fn status_of_jobs<'a>(dir: &Path, plan_hash: &str, jobs: impl IntoIterator<I
     let mut s = Status::default();
     for job in jobs {
         s.total += 1;
-        match committed(dir, job, plan_hash).map(|h| h.status) {
-            Some(JobStatus::Ok) => s.done += 1,
-            Some(JobStatus::Failed) => s.failed += 1,
-            None => s.pending += 1,
+        match record(dir, job, plan_hash) {
+            Record::Committed(h) if h.status == JobStatus::Ok => s.done += 1,
+            Record::Committed(_) => s.failed += 1,
+            Record::Missing => s.pending += 1,
+            Record::Corrupt(path, why) => {
+                s.pending += 1;
+                s.corrupt.push(format!("{}: {why}", path.display()));
+            }
         }
     }
     s

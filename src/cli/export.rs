@@ -25,6 +25,9 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Outcome> {
     let plan = crate::campaign::store::read_plan(&args.dir)?;
     let rows = summary::rows(&args.dir, &plan);
+    for corrupt in &crate::campaign::store::status_of(&args.dir, &plan).corrupt {
+        eprintln!("skipped a corrupt record: {corrupt} (`heterosph resume` runs the job again)");
+    }
     let stats = summary::statistics(&rows);
     let written = match args.format {
         Format::Csv => {

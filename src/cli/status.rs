@@ -16,5 +16,8 @@ pub fn run(args: Args) -> Result<Outcome> {
     let s = status_of(&args.dir, &plan);
     println!("{}: {}", plan.campaign, plan.description);
     println!("done {}  failed {}  pending {}  total {}", s.done, s.failed, s.pending, s.total);
+    for corrupt in &s.corrupt {
+        println!("corrupt (pending; resume runs it again): {corrupt}");
+    }
     Ok(if s.failed > 0 || s.pending > 0 { Outcome::Failed } else { Outcome::Ok })
 }

@@ -65,14 +65,14 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
     let (mut runs, mut failed) = (Vec::new(), Vec::new());
     for job in &plan.jobs {
         let path = dir.join("jobs").join(&job.id).join("result.json");
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            continue;
-        };
+        match crate::campaign::store::record(dir, job, &plan.hash) {
+            crate::campaign::store::Record::Committed(_) => {}
+            crate::campaign::store::Record::Missing => continue,
+            crate::campaign::store::Record::Corrupt(path, why) => anyhow::bail!("{}: {why}", path.display()),
+        }
+        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
         let r: serde_json::Value =
             serde_json::from_str(&text).with_context(|| format!("{} does not parse", path.display()))?;
-        if r["plan_hash"] != plan.hash.as_str() {
-            continue;
-        }
         if r["status"] != "ok" {
             failed.push(format!("{} ({})", job.id, r["reason"].as_str().unwrap_or("no reason recorded")));
             continue;

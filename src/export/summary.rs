@@ -71,15 +71,16 @@ fn history_of(r: &serde_json::Value) -> Vec<[f64; 6]> {
 pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
     let mut out = Vec::new();
     for job in &plan.jobs {
+        // Only a sound record of this job under this plan (`store::record`; export names the others).
+        if crate::campaign::store::committed(dir, job, &plan.hash).is_none() {
+            continue;
+        }
         let Ok(text) = std::fs::read_to_string(dir.join("jobs").join(&job.id).join("result.json")) else {
             continue;
         };
         let Ok(r) = serde_json::from_str::<serde_json::Value>(&text) else {
             continue;
         };
-        if r["plan_hash"] != plan.hash.as_str() {
-            continue;
-        }
         let mut metrics: BTreeMap<String, f64> = METRICS
             .iter()
             .map(|(name, pointer)| (name.to_string(), r.pointer(pointer).and_then(|v| v.as_f64()).unwrap_or(f64::NAN)))

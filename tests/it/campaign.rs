@@ -334,3 +334,51 @@ fn a_closed_output_pipe_loses_no_job() {
     assert_eq!(log.lines().filter(|l| l.contains(") Ok, V_r")).count(), 6, "{log}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A record that cannot be its job's (another job's copy, an ok result without metrics, a truncated
+/// file) is reported by `status` as corrupt with its file, skipped by `export` with a message, and
+/// run again by `resume`; before, the copy was exported under the wrong id with exit code 0.
+#[test]
+fn corrupt_records_are_named_skipped_and_rerun() {
+    let dir = temp_dir("records");
+    let path = quick_campaign(&dir, "records", "");
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--threads", "2", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let plan = plan::expand(&Campaign::load(&path).unwrap()).unwrap();
+    // Jobs 2 (random, replicate 0), 4 and 5 (depth projection): each ran its own simulation.
+    let file = |k: usize| out.join("jobs").join(&plan.jobs[k].id).join("result.json");
+    let other = std::fs::read_to_string(file(3)).unwrap();
+    std::fs::write(file(2), &other).unwrap();
+    let mut stripped: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(file(4)).unwrap()).unwrap();
+    stripped.as_object_mut().unwrap().remove("metrics");
+    std::fs::write(file(4), stripped.to_string()).unwrap();
+    let whole = std::fs::read_to_string(file(5)).unwrap();
+    std::fs::write(file(5), &whole[..whole.len() / 2]).unwrap();
+
+    let status = heterosph().arg("status").arg(&out).output().unwrap();
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains("done 3  failed 0  pending 3  total 6"), "{text}");
+    for (k, why) in [(2, "is the record of job"), (4, "is ok but has no metrics"), (5, "does not parse")] {
+        let line = text.lines().find(|l| l.contains(&plan.jobs[k].id)).unwrap_or_else(|| panic!("job {k} in {text}"));
+        assert!(line.starts_with("corrupt") && line.contains(why), "{line}");
+    }
+
+    let export = heterosph().args(["export", "--format", "csv"]).arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&export.stderr);
+    // Not every job exported: not a success.
+    assert_eq!(export.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.matches("skipped a corrupt record").count(), 3, "{stderr}");
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 3, "{summary}");
+    for k in [2, 4, 5] {
+        assert!(!summary.contains(&plan.jobs[k].id), "job {k} exported: {summary}");
+    }
+
+    let resume = heterosph().args(["resume", "--threads", "2"]).arg(&out).output().unwrap();
+    assert_eq!(resume.status.code(), Some(0), "{}", String::from_utf8_lossy(&resume.stderr));
+    let status = heterosph().arg("status").arg(&out).output().unwrap();
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains("done 6  failed 0  pending 0  total 6") && !text.contains("corrupt ("), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
