@@ -34,6 +34,8 @@ pub struct Row {
     pub sample: Vec<(String, f64)>,
     pub status: String,
     pub reason: String,
+    /// The job whose simulation this row's result is (`result_of`), if not its own.
+    pub result_of: Option<String>,
     pub wall_time_s: f64,
     pub metrics: BTreeMap<String, f64>,
     /// Per sample: time (s), projectile speed along its axis (m/s), contact force along it (N),
@@ -100,6 +102,7 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             sample: job.sample.iter().map(|(k, v)| (k.clone(), v.as_float().unwrap_or(f64::NAN))).collect(),
             status: r["status"].as_str().unwrap_or("unknown").to_string(),
             reason: r["reason"].as_str().unwrap_or("").to_string(),
+            result_of: r["result_of"].as_str().map(str::to_string),
             wall_time_s: r["wall_time_s"].as_f64().unwrap_or(f64::NAN),
             metrics,
             history: history_of(&r),
@@ -169,6 +172,7 @@ pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
             field: r.field.clone(),
             point: r.cell.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" "),
             ok: r.status == "ok",
+            run: r.result_of.clone().unwrap_or_else(|| r.id.clone()),
             metrics: r.metrics.clone(),
         })
         .collect()

@@ -20,6 +20,10 @@ pub struct Outcome {
     /// The parameter point: the job's cell without the field, as "key=value ..." ("" for none).
     pub point: String,
     pub ok: bool,
+    /// The simulation the outcome comes from: the job's own id, or the job whose result it shares
+    /// (`result_of`: the homogeneous replicates are one simulation). Each is one sample, however
+    /// many jobs carry it.
+    pub run: String,
     /// Metric name -> value (only ok jobs count).
     pub metrics: BTreeMap<String, f64>,
 }
@@ -100,7 +104,12 @@ fn describe(values: &[f64]) -> (f64, f64, f64, f64) {
 /// Statistics of every metric for every (field, point) group, groups in sorted order.
 pub fn aggregate(outcomes: &[Outcome]) -> Vec<MetricStats> {
     let mut groups: BTreeMap<(String, String), BTreeMap<String, Vec<f64>>> = BTreeMap::new();
+    let mut counted = std::collections::BTreeSet::new();
     for o in outcomes.iter().filter(|o| o.ok) {
+        // Copies of one simulation are one sample, not n with std 0 and a p-value.
+        if !counted.insert((o.field.as_str(), o.point.as_str(), o.run.as_str())) {
+            continue;
+        }
         let group = groups.entry((o.field.clone(), o.point.clone())).or_default();
         for (metric, &value) in &o.metrics {
             if value.is_finite() {

@@ -181,7 +181,7 @@ fn summary_has_a_column_per_sampled_key_and_stats_pool_the_points() {
     for job in &plan.jobs {
         let speed = job.scene["projectile"]["speed_m_s"].as_float().unwrap();
         let result = serde_json::json!({
-            "plan_hash": plan.hash, "status": "ok", "wall_time_s": 1.0,
+            "job_id": job.id, "index": job.index, "plan_hash": plan.hash, "status": "ok", "wall_time_s": 1.0,
             "metrics": { "projectile": { "residual_velocity_m_s": speed / 2.0 } },
         });
         let job_dir = dir.join("jobs").join(&job.id);

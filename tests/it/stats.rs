@@ -4,7 +4,15 @@ use heterosph::stats::{Outcome, aggregate, ks_two_sample_p, quantile};
 use std::collections::BTreeMap;
 
 fn outcome(field: &str, v: f64) -> Outcome {
-    Outcome { field: field.into(), point: String::new(), ok: true, metrics: BTreeMap::from([("x".to_string(), v)]) }
+    // Each its own simulation.
+    let run = format!("{field}-{v}");
+    Outcome {
+        field: field.into(),
+        point: String::new(),
+        ok: true,
+        run,
+        metrics: BTreeMap::from([("x".to_string(), v)]),
+    }
 }
 
 #[test]
@@ -40,4 +48,22 @@ fn field_types_are_compared_with_the_homogeneous_baseline() {
     assert_eq!(depth.ks_p, Some(1.0));
     assert!(depth.mann_whitney_p.unwrap() > 0.9);
     assert_eq!(ks_two_sample_p(&[1.0, 1.0], &[1.0, 1.0]), 1.0);
+}
+
+#[test]
+fn copies_of_one_simulation_are_one_sample() {
+    // Five homogeneous replicates that share one run (`result_of`), beside five distinct random runs.
+    let mut outcomes: Vec<Outcome> =
+        (0..5).map(|_| Outcome { run: "homogeneous-run".into(), ..outcome("homogeneous", 3.0) }).collect();
+    outcomes.extend((10..15).map(|k| outcome("random", k as f64)));
+    let stats = aggregate(&outcomes);
+    let get = |f: &str| stats.iter().find(|s| s.field == f).unwrap();
+    let homogeneous = get("homogeneous");
+    // One sample: its value, no spread and no interval (not n = 5 with std 0).
+    assert_eq!((homogeneous.n, homogeneous.mean), (1, 3.0));
+    assert!(homogeneous.std.is_nan() && homogeneous.ci95_lo.is_nan(), "{homogeneous:?}");
+    // Against one sample no test can tell a difference: no p-values.
+    let random = get("random");
+    assert_eq!(random.n, 5);
+    assert_eq!((random.mann_whitney_p, random.ks_p), (None, None), "{random:?}");
 }
