@@ -120,14 +120,19 @@ pub fn run(args: Args) -> Result<Outcome> {
     }
     if let Some(p) = &metrics.projectile {
         let d = &metrics.damage;
+        let fate = match p.outcome {
+            crate::metrics::Fate::InsideAtEndTime => {
+                format!(
+                    "{} (moving at {:.1} m/s), residual velocity not known",
+                    p.outcome.describe(),
+                    p.final_axial_velocity_m_s
+                )
+            }
+            _ => format!("{}, residual velocity {:.1} m/s", p.outcome.describe(), p.residual_velocity_m_s),
+        };
         eprintln!(
-            "{}: residual velocity {:.1} m/s (perforated: {}); damaged fraction {:.4}; cracks {}; asymmetry index {:.4}",
-            scene.name,
-            p.residual_velocity_m_s,
-            p.perforated,
-            d.damaged_fraction_1,
-            d.crack_count,
-            metrics.symmetry.asymmetry_index
+            "{}: {fate}; damaged fraction {:.4}; cracks {}; asymmetry index {:.4}",
+            scene.name, d.damaged_fraction_1, d.crack_count, metrics.symmetry.asymmetry_index
         );
     }
     Ok(match summary.stop_reason {

@@ -97,7 +97,11 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
             threads: number("/summary/threads")? as u64,
             wall_s: number("/summary/wall_time_s")?,
             stop: r.pointer("/summary/stop_reason/kind").and_then(|v| v.as_str()).unwrap_or("unknown").to_string(),
-            residual_m_s: number("/metrics/projectile/residual_velocity_m_s")?,
+            // null (not known: the rod was still inside at the end time) is NaN.
+            residual_m_s: r
+                .pointer("/metrics/projectile/residual_velocity_m_s")
+                .and_then(|v| v.as_f64())
+                .unwrap_or(f64::NAN),
             damaged_fraction,
             band_area_m2: damaged_fraction * particles * spacing_m * spacing_m,
             asymmetry: number("/metrics/coarse_asymmetry_index")?,

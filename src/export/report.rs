@@ -339,21 +339,23 @@ fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usi
             p(s.ks_p)
         );
     }
-    md += "\n## Jobs\n\n| # | job id | field | replicate | seed | status | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    md += "\n## Jobs\n\n| # | job id | field | replicate | seed | status | outcome | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.index,
             r.id,
             r.field,
             r.replicate,
             r.seed_hex,
             r.status,
-            number(r.metrics["residual_velocity_m_s"]),
-            number(r.metrics["damaged_fraction_1"]),
-            number(r.metrics["asymmetry_index_1"]),
+            r.outcome.replace('_', " "),
+            // A failed job's numbers were not computed: the summary's NaN, shown as such.
+            number(if r.status == "ok" { r.metrics["residual_velocity_m_s"] } else { f64::NAN }),
+            number(if r.status == "ok" { r.metrics["damaged_fraction_1"] } else { f64::NAN }),
+            number(if r.status == "ok" { r.metrics["asymmetry_index_1"] } else { f64::NAN }),
             r.reason.replace('|', "/")
         );
     }

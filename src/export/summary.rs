@@ -36,6 +36,9 @@ pub struct Row {
     pub reason: String,
     /// The job whose simulation this row's result is (`result_of`), if not its own.
     pub result_of: Option<String>,
+    /// How the projectile's flight ended (`metrics::Fate` in the file's words; "failed" for a failed
+    /// job, "" without a projectile).
+    pub outcome: String,
     pub wall_time_s: f64,
     pub metrics: BTreeMap<String, f64>,
     /// Per sample: time (s), projectile speed along its axis (m/s), contact force along it (N),
@@ -103,6 +106,11 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             status: r["status"].as_str().unwrap_or("unknown").to_string(),
             reason: r["reason"].as_str().unwrap_or("").to_string(),
             result_of: r["result_of"].as_str().map(str::to_string),
+            outcome: if r["status"] == "ok" {
+                r.pointer("/metrics/projectile/outcome").and_then(|v| v.as_str()).unwrap_or("").to_string()
+            } else {
+                "failed".to_string()
+            },
             wall_time_s: r["wall_time_s"].as_f64().unwrap_or(f64::NAN),
             metrics,
             history: history_of(&r),
@@ -145,7 +153,7 @@ pub fn summary_csv(rows: &[Row]) -> String {
         header.push("sample_point".into());
         header.extend(first.sample.iter().map(|(k, _)| k.clone()));
     }
-    header.extend(["status", "reason", "wall_time_s"].map(String::from));
+    header.extend(["status", "outcome", "reason", "wall_time_s"].map(String::from));
     header.extend(METRICS.iter().map(|(n, _)| n.to_string()));
     let mut csv = header.join(",") + "\n";
     for r in rows {
@@ -157,7 +165,7 @@ pub fn summary_csv(rows: &[Row]) -> String {
             cells.push(point.to_string());
             cells.extend(r.sample.iter().map(|(_, v)| format!("{v}")));
         }
-        cells.extend([r.status.clone(), csv_field(&r.reason), format!("{}", r.wall_time_s)]);
+        cells.extend([r.status.clone(), r.outcome.clone(), csv_field(&r.reason), format!("{}", r.wall_time_s)]);
         cells.extend(METRICS.iter().map(|(n, _)| if ok { format!("{}", r.metrics[*n]) } else { "NaN".into() }));
         csv += &(cells.join(",") + "\n");
     }

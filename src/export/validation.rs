@@ -78,6 +78,13 @@ fn load(dir: &Path) -> Result<Series> {
             failed.push(format!("{} ({} at {speed} m/s): {}", row.id, row.field, row.reason));
             continue;
         }
+        if !residual(&row).is_finite() {
+            failed.push(format!(
+                "{} ({} at {speed} m/s): the rod was still inside at the end time, V_r not known",
+                row.id, row.field
+            ));
+            continue;
+        }
         by_field.entry(row.field.clone()).or_default().entry(speed.to_bits()).or_default().push(row);
     }
     Ok(Series { campaign: plan.campaign.clone(), planned: plan.jobs.len(), failed, by_field })

@@ -17,15 +17,41 @@ pub const CRACKED_DAMAGE: f64 = 0.9;
 /// Smallest connected set of cracked particles counted as a crack.
 pub const MIN_CRACK_PARTICLES: usize = 5;
 
+/// How the projectile's flight ended, by the end of the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fate {
+    /// Its tip passed the rear face still moving forward.
+    Perforated,
+    /// It no longer moves forward (it came to rest or bounced back) without having perforated.
+    Stopped,
+    /// Still moving forward with its tip inside or before the target when the run ended: its fate,
+    /// and so its residual velocity, are not known.
+    InsideAtEndTime,
+}
+
+impl Fate {
+    /// The words the logs print.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Fate::Perforated => "perforated",
+            Fate::Stopped => "stopped in the target",
+            Fate::InsideAtEndTime => "still inside at the end time",
+        }
+    }
+}
+
 /// What the projectile did.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct ProjectileOutcome {
     pub impact_velocity_m_s: f64,
+    pub outcome: Fate,
     /// Speed along the flight axis at the end (negative when it bounced back).
     pub final_axial_velocity_m_s: f64,
     /// Whether the tip passed the rear face still moving forward.
     pub perforated: bool,
-    /// The final axial speed if perforated, else 0.
+    /// The final axial speed if perforated, 0 if stopped, NaN (null in JSON) if still inside at the
+    /// end time: not known.
     pub residual_velocity_m_s: f64,
     /// Last time the contact force was non-zero, if the projectile left the block (s).
     pub exit_time_s: Option<f64>,
@@ -111,11 +137,23 @@ fn projectile_outcome(scene: &Scene, summary: &RunSummary) -> Option<ProjectileO
     let peak_deceleration_m_s2 =
         samples.iter().map(|(_, p)| -dot(p.contact_force_n, axis) / spec.mass).fold(0.0, f64::max);
     let left = perforated || axial < 0.0;
+    let outcome = if perforated {
+        Fate::Perforated
+    } else if axial <= 0.0 {
+        Fate::Stopped
+    } else {
+        Fate::InsideAtEndTime
+    };
     Some(ProjectileOutcome {
         impact_velocity_m_s: spec.speed,
+        outcome,
         final_axial_velocity_m_s: axial,
         perforated,
-        residual_velocity_m_s: if perforated { axial } else { 0.0 },
+        residual_velocity_m_s: match outcome {
+            Fate::Perforated => axial,
+            Fate::Stopped => 0.0,
+            Fate::InsideAtEndTime => f64::NAN,
+        },
         exit_time_s: if left { exit_time_s } else { None },
         peak_deceleration_m_s2,
     })

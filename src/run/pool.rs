@@ -6,7 +6,7 @@ use super::interrupt;
 use crate::campaign::spec::Output;
 use crate::campaign::store::{JobStatus, Store};
 use crate::campaign::{Job, Plan};
-use crate::metrics::{self, Metrics};
+use crate::metrics::{self, Fate, Metrics};
 use crate::scene::Scene;
 use crate::solver::{RunSummary, Simulation, StopReason};
 use rayon::prelude::*;
@@ -178,8 +178,16 @@ pub fn run_jobs(
                     Err(why) => (JobStatus::Failed, Some(format!("not committed: {why}"))),
                 };
                 let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+                // Only what was computed: a failed job prints no velocity.
                 let residual =
-                    metrics.and_then(|m| m.projectile).map(|p| format!(", V_r {:.1} m/s", p.residual_velocity_m_s));
+                    metrics.and_then(|m| m.projectile).filter(|_| status == JobStatus::Ok).map(|p| match p.outcome {
+                        Fate::Perforated => format!(", perforated, V_r {:.1} m/s", p.residual_velocity_m_s),
+                        Fate::Stopped => ", stopped in the target, V_r 0".to_string(),
+                        Fate::InsideAtEndTime => format!(
+                            ", still inside at the end time (moving at {:.1} m/s), V_r not known",
+                            p.final_axial_velocity_m_s
+                        ),
+                    });
                 let took = match result_of {
                     None => format!("in {wall_time_s:.1} s"),
                     Some(id) => format!("(the result of job {id}, same physics)"),

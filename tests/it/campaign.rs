@@ -382,3 +382,34 @@ fn corrupt_records_are_named_skipped_and_rerun() {
     assert!(text.contains("done 6  failed 0  pending 0  total 6") && !text.contains("corrupt ("), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The quick campaign ends at 50 us with the rod still in the block: its residual velocity is not
+/// known, and nothing may say it is 0 (the jobs printed "V_r 0.0 m/s" and the summary had 0).
+#[test]
+fn a_rod_still_inside_at_the_end_time_has_no_residual_velocity() {
+    let dir = temp_dir("inside");
+    let path = quick_campaign(&dir, "inside", "");
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--threads", "2", "--out"]).arg(&out).arg(&path).output().unwrap();
+    let log = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(0), "{log}");
+    assert_eq!(log.matches("still inside at the end time (moving at").count(), 6, "{log}");
+    assert!(!log.contains("V_r 0"), "{log}");
+    for r in results(&out).values() {
+        let p = &r["metrics"]["projectile"];
+        assert_eq!(p["outcome"], "inside_at_end_time", "{p}");
+        assert!(p["residual_velocity_m_s"].is_null(), "{p}");
+        // Still moving forward, well above zero: the run did not stop it.
+        assert!(p["final_axial_velocity_m_s"].as_f64().unwrap() > 100.0, "{p}");
+    }
+    assert_eq!(heterosph().args(["export", "--format", "csv"]).arg(&out).status().unwrap().code(), Some(0));
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    for line in summary.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[column("outcome")], "inside_at_end_time", "{line}");
+        assert_eq!(cells[column("residual_velocity_m_s")], "NaN", "{line}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
