@@ -62,15 +62,16 @@ pub struct CommitHeader {
     pub reason: Option<String>,
 }
 
-/// A campaign's results directory, with the lock that keeps a second `submit` or `resume` of the same
-/// jobs out: `campaign.lock` for the whole plan, `shard-I-of-N.lock` for one shard, so that shards
-/// never wait on each other (they write disjoint job directories). A whole-plan run beside shards, or
-/// shards of different N, are not kept apart: they may run a job twice, which costs time but is safe,
-/// since a job's result depends only on its key and every commit is atomic.
+/// A campaign's results directory, with the locks that keep a second `submit` or `resume` of the same
+/// jobs out: a whole-plan run holds `campaign.lock` alone; a shard holds it shared, beside the other
+/// shards, and `shard-I-of-N.lock` alone, so that shards never wait on each other (they write
+/// disjoint job directories) while a whole-plan run and a shard refuse each other. Shards of
+/// different N are not kept apart: they may run a job twice, which costs time but is safe, since a
+/// job's result depends only on its key and every commit is atomic.
 pub struct Store {
     pub dir: PathBuf,
     pub shard: Option<Shard>,
-    _lock: File,
+    _locks: Vec<File>,
 }
 
 /// What the directory holds, counted from the result files alone.
@@ -90,18 +91,43 @@ impl Store {
     /// another process holds it.
     pub fn open(dir: &Path, shard: Option<Shard>) -> Result<Store> {
         std::fs::create_dir_all(dir.join("jobs")).with_context(|| format!("cannot create {}", dir.display()))?;
-        let lock_path = dir.join(shard.map_or("campaign".into(), |s| s.file_stem()) + ".lock");
-        let lock = File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .with_context(|| format!("cannot open {}", lock_path.display()))?;
-        if lock.try_lock().is_err() {
-            let whose = shard.map_or("this campaign's lock".into(), |s| format!("the lock of shard {s}"));
-            bail!("{}: another submit or resume holds {whose} ({})", dir.display(), lock_path.display());
+        let open = |name: String| {
+            let path = dir.join(name);
+            File::options()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(&path)
+                .map(|file| (file, path.clone()))
+                .with_context(|| format!("cannot open {}", path.display()))
+        };
+        let (campaign, campaign_path) = open("campaign.lock".into())?;
+        let Some(shard) = shard else {
+            if campaign.try_lock().is_err() {
+                bail!(
+                    "{}: another submit or resume holds this campaign's lock, or a shard runs ({})",
+                    dir.display(),
+                    campaign_path.display()
+                );
+            }
+            return Ok(Store { dir: dir.into(), shard: None, _locks: vec![campaign] });
+        };
+        if campaign.try_lock_shared().is_err() {
+            bail!(
+                "{}: a whole-campaign submit or resume holds this campaign's lock ({}); shard {shard} would run its jobs again",
+                dir.display(),
+                campaign_path.display()
+            );
         }
-        Ok(Store { dir: dir.into(), shard, _lock: lock })
+        let (own, own_path) = open(shard.file_stem() + ".lock")?;
+        if own.try_lock().is_err() {
+            bail!(
+                "{}: another submit or resume holds the lock of shard {shard} ({})",
+                dir.display(),
+                own_path.display()
+            );
+        }
+        Ok(Store { dir: dir.into(), shard: Some(shard), _locks: vec![campaign, own] })
     }
 
     pub fn job_dir(&self, job: &Job) -> PathBuf {

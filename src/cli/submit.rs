@@ -94,21 +94,18 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
         })
         .collect();
     let scope = store.shard.map_or(String::new(), |s| format!(" (shard {s}: {} of them)", jobs.len()));
+    let first_line =
+        format!("{}: {}{scope}; {} to run in {}", plan.campaign, plan.description, pending.len(), store.dir.display());
+    if pending.is_empty() {
+        // Nothing to do (a shard that already finished, re-run after another task failed): no files
+        // are touched, not even the manifest or the log.
+        crate::run::log::line(&first_line);
+        return Ok(outcome(&store.status(plan)));
+    }
     let log_path = store.dir.join("campaign.log");
     crate::run::log::to_file(&log_path)
         .map_err(|e| anyhow!("{}: cannot open the campaign's log: {e}", log_path.display()))?;
-    crate::run::log::line(&format!(
-        "{}: {}{scope}; {} to run in {}",
-        plan.campaign,
-        plan.description,
-        pending.len(),
-        store.dir.display()
-    ));
-    if pending.is_empty() {
-        // Nothing to do (a shard that already finished, re-run after another task failed): no files
-        // are touched, not even the manifest.
-        return Ok(outcome(&store.status(plan)));
-    }
+    crate::run::log::line(&first_line);
     let threads_used = crate::run::with_threads(threads, rayon::current_num_threads)?;
     // Written before the jobs run (so that a killed campaign still records where it came from, which
     // resume needs to detect a changed campaign file) and again when they are done.

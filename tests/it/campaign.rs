@@ -331,7 +331,7 @@ fn a_closed_output_pipe_loses_no_job() {
     let text = String::from_utf8_lossy(&status.stdout);
     assert!(text.contains("done 6  failed 0  pending 0  total 6"), "{text}");
     let log = std::fs::read_to_string(out.join("campaign.log")).unwrap();
-    assert_eq!(log.lines().filter(|l| l.contains(") Ok, V_r")).count(), 6, "{log}");
+    assert_eq!(log.lines().filter(|l| l.contains("] job ") && l.contains(") Ok, ")).count(), 6, "{log}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -410,6 +410,47 @@ fn a_rod_still_inside_at_the_end_time_has_no_residual_velocity() {
         let cells: Vec<&str> = line.split(',').collect();
         assert_eq!(cells[column("outcome")], "inside_at_end_time", "{line}");
         assert_eq!(cells[column("residual_velocity_m_s")], "NaN", "{line}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A whole-campaign submit and a shard of it would run the same jobs: whichever starts second is
+/// refused (both ran before), while shards beside each other still run.
+#[test]
+fn a_whole_campaign_submit_and_a_shard_refuse_each_other() {
+    let dir = temp_dir("mixed");
+    let path = quick_campaign(&dir, "mixed", "");
+    for (first, second, refusal) in [
+        (vec!["submit"], vec!["submit", "--shard", "0/2"], "a whole-campaign submit or resume holds"),
+        (vec!["submit", "--shard", "1/2"], vec!["submit"], "or a shard runs"),
+    ] {
+        let out = dir.join(format!("out-{}", first.len()));
+        let mut running =
+            heterosph().args(&first).args(["--threads", "1", "--out"]).arg(&out).arg(&path).spawn().unwrap();
+        let started = std::time::Instant::now();
+        while !out.join("plan.json").exists() {
+            assert!(started.elapsed().as_secs() < 60);
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let refused = heterosph().args(&second).args(["--out"]).arg(&out).arg(&path).output().unwrap();
+        // The other shard of the running one is not refused (it only plans when nothing is left).
+        let beside = first.len() > 1;
+        let other_shard = beside.then(|| {
+            heterosph()
+                .args(["submit", "--shard", "0/2", "--threads", "1", "--out"])
+                .arg(&out)
+                .arg(&path)
+                .output()
+                .unwrap()
+        });
+        running.kill().unwrap();
+        running.wait().unwrap();
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{second:?} after {first:?}: {stderr}");
+        assert!(stderr.contains(refusal), "{stderr}");
+        if let Some(other) = other_shard {
+            assert_eq!(other.status.code(), Some(0), "{}", String::from_utf8_lossy(&other.stderr));
+        }
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

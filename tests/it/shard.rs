@@ -61,7 +61,11 @@ fn n_concurrent_shards_run_every_job_exactly_once() {
             assert!(out.join(format!("shard-{i}-of-{n}.lock")).exists());
             assert_eq!(out.join(format!("manifest-shard-{i}-of-{n}.json")).exists(), i < 7);
         }
-        assert!(!out.join("campaign.lock").exists(), "a shard took the whole campaign's lock");
+        // Shards hold the campaign's lock shared (so that a whole-campaign submit is refused while
+        // they run) and never alone: all ran at once above, and once they are done it is free.
+        let campaign_lock = std::fs::File::open(out.join("campaign.lock")).unwrap();
+        assert!(campaign_lock.try_lock().is_ok(), "a shard kept the whole campaign's lock");
+        campaign_lock.unlock().unwrap();
         let expected: BTreeMap<String, usize> = ids.iter().map(|id| (id.clone(), 1)).collect();
         let counted: BTreeMap<String, usize> = runs.iter().map(|(id, shards)| (id.clone(), shards.len())).collect();
         assert_eq!(counted, expected, "N = {n}: every job exactly once");
