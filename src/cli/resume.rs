@@ -24,35 +24,46 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let store = Store::open(&args.dir, None)?;
+    // The plan first: a directory without one (a misspelled path) is refused before anything is
+    // created in it.
     let plan = crate::campaign::store::read_plan(&args.dir)?;
-    // The campaign file the plan came from: if it is still there and now expands differently, refuse.
+    let store = Store::open(&args.dir, None)?;
+    // The campaign file the plan came from: if it is still there and now expands differently,
+    // refuse, naming the keys that changed since the directory's copy was made.
+    let copy = args.dir.join("campaign.toml");
+    let copy_text = std::fs::read_to_string(&copy).with_context(|| format!("cannot read {}", copy.display()))?;
     let source = recorded_campaign_path(&args.dir);
-    let campaign_path = source.clone().unwrap_or_else(|| args.dir.join("campaign.toml"));
+    let campaign_path = source.clone().unwrap_or_else(|| copy.clone());
     // The output settings may change between runs (they are not part of the job key): those of the
     // campaign file if it is still there, else those of the copy.
     let mut output = None;
-    if let Some(path) = source.filter(|p| p.exists()) {
-        let campaign = Campaign::load(&path)?;
-        let now = plan::expand(&campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let check = |path: &Path, campaign: &Campaign, against: &str| -> Result<()> {
+        let now = plan::expand(campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         if now.hash != plan.hash {
+            let keys = changed_keys(against, &campaign.text);
             bail!(
-                "{}: {} changed since the plan was written (plan: {}; now: {}); submit it to a new directory, or restore it",
+                "{}: {} changed since the plan was written ({}; plan: {}; now: {}); submit it to a new directory, or restore it",
                 args.dir.display(),
                 path.display(),
+                if keys.is_empty() {
+                    "no key differs from the copy in the directory".into()
+                } else {
+                    format!("changed: {}", keys.join(", "))
+                },
                 plan.description,
                 now.description
             );
         }
+        Ok(())
+    };
+    if let Some(path) = source.filter(|p| p.exists()) {
+        let campaign = Campaign::load(&path)?;
+        check(&path, &campaign, &copy_text)?;
         output = Some(campaign.output);
     }
     let output = match output {
         Some(o) => o,
-        None => {
-            let copy = args.dir.join("campaign.toml");
-            let text = std::fs::read_to_string(&copy).with_context(|| format!("cannot read {}", copy.display()))?;
-            Output::of_campaign_text(&text, &copy)?
-        }
+        None => Output::of_campaign_text(&copy_text, &copy)?,
     };
     output.check(&plan).map_err(|e| anyhow::anyhow!("{}: {e}", campaign_path.display()))?;
     let run = Run { campaign_path: &campaign_path, threads: args.threads, deadline_s: args.job_deadline_s };
@@ -76,4 +87,27 @@ fn recorded_campaign_path(dir: &Path) -> Option<PathBuf> {
         let manifest: serde_json::Value = serde_json::from_str(&text).ok()?;
         manifest["campaign_path"].as_str().map(PathBuf::from)
     })
+}
+
+/// The dotted keys whose values differ between two campaign texts (empty if either does not parse).
+fn changed_keys(a: &str, b: &str) -> Vec<String> {
+    fn walk(prefix: &str, a: Option<&toml::Value>, b: Option<&toml::Value>, out: &mut Vec<String>) {
+        match (a, b) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+                for k in keys {
+                    let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                    walk(&path, x.get(k), y.get(k), out);
+                }
+            }
+            (x, y) if x != y => out.push(prefix.to_string()),
+            _ => {}
+        }
+    }
+    let (Ok(a), Ok(b)) = (a.parse::<toml::Table>(), b.parse::<toml::Table>()) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    walk("", Some(&toml::Value::Table(a)), Some(&toml::Value::Table(b)), &mut out);
+    out
 }

@@ -145,7 +145,14 @@ fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on
     std::fs::write(&path, std::fs::read_to_string(&path).unwrap().replace("replicates = 2", "replicates = 3")).unwrap();
     let refused = heterosph().arg("resume").arg(&killed).output().unwrap();
     assert_eq!(refused.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&refused.stderr).contains("changed since the plan was written"));
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("changed since the plan was written (changed: replicates;"), "{stderr}");
+    // A misspelled directory is refused, naming its missing plan, and nothing is created there.
+    let misspelled = dir.join("kiled");
+    let refused = heterosph().arg("resume").arg(&misspelled).output().unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("plan.json"));
+    assert!(!misspelled.exists(), "resume created {}", misspelled.display());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
