@@ -58,6 +58,8 @@ struct Series {
     campaign: String,
     planned: usize,
     failed: Vec<String>,
+    /// Ok jobs whose rod was still inside at the end time: V_r not known.
+    undecided: Vec<String>,
     by_field: BTreeMap<String, BTreeMap<u64, Vec<Row>>>,
 }
 
@@ -69,7 +71,7 @@ fn load(dir: &Path) -> Result<Series> {
     let plan = read_plan(dir)?;
     let rows = summary::rows(dir, &plan);
     let mut by_field: BTreeMap<String, BTreeMap<u64, Vec<Row>>> = BTreeMap::new();
-    let mut failed = Vec::new();
+    let (mut failed, mut undecided) = (Vec::new(), Vec::new());
     for row in rows {
         let Some(speed) = speed_of(&row) else {
             bail!("{}: job {} has no {SPEED_KEY} in its [grid] or [zip] cell", dir.display(), row.id);
@@ -79,15 +81,12 @@ fn load(dir: &Path) -> Result<Series> {
             continue;
         }
         if !residual(&row).is_finite() {
-            failed.push(format!(
-                "{} ({} at {speed} m/s): the rod was still inside at the end time, V_r not known",
-                row.id, row.field
-            ));
+            undecided.push(format!("{} ({} at {speed} m/s)", row.id, row.field));
             continue;
         }
         by_field.entry(row.field.clone()).or_default().entry(speed.to_bits()).or_default().push(row);
     }
-    Ok(Series { campaign: plan.campaign.clone(), planned: plan.jobs.len(), failed, by_field })
+    Ok(Series { campaign: plan.campaign.clone(), planned: plan.jobs.len(), failed, undecided, by_field })
 }
 
 fn residual(row: &Row) -> f64 {
@@ -163,11 +162,12 @@ pub fn write_validation(
     let committed: usize = series.by_field.values().flat_map(|m| m.values()).map(Vec::len).sum();
     let _ = writeln!(
         md,
-        "Campaign `{}`: {committed} of {} jobs ok, {} failed, {} pending. Experiment: `{}`.\n",
+        "Campaign `{}`: {committed} of {} jobs ok, {} with the rod still inside at the end time, {} failed, {} pending. Experiment: `{}`.\n",
         series.campaign,
         series.planned,
+        series.undecided.len(),
         series.failed.len(),
-        series.planned - committed - series.failed.len(),
+        series.planned - committed - series.undecided.len() - series.failed.len(),
         experiment_csv.display()
     );
     md += "| V_s (m/s) | experiment V_r (m/s) | homogeneous V_r (m/s) | error | outcome (exp / sim) |";
@@ -314,6 +314,12 @@ pub fn write_validation(
     if !series.failed.is_empty() {
         md += "\nFailed jobs:\n\n";
         for f in &series.failed {
+            let _ = writeln!(md, "- {f}");
+        }
+    }
+    if !series.undecided.is_empty() {
+        md += "\nJobs whose rod was still inside at the end time (V_r not known; a longer end time decides them):\n\n";
+        for f in &series.undecided {
             let _ = writeln!(md, "- {f}");
         }
     }

@@ -48,7 +48,7 @@ pub struct ProjectileOutcome {
     pub outcome: Fate,
     /// Speed along the flight axis at the end (negative when it bounced back).
     pub final_axial_velocity_m_s: f64,
-    /// Whether the tip passed the rear face still moving forward.
+    /// Whether the tip passed the rear layer of particles (their centres) still moving forward.
     pub perforated: bool,
     /// The final axial speed if perforated, 0 if stopped, NaN (null in JSON) if still inside at the
     /// end time: not known.
@@ -98,7 +98,9 @@ pub struct Metrics {
 pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metrics {
     let lattice = &scene.lattice;
     let damage: Vec<f64> = sim.damage().collect();
-    let projectile = projectile_outcome(scene, summary);
+    // The rear face as the solver's stop rule sees it: the lowest particle's centre.
+    let rear = sim.reference_position().iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+    let projectile = projectile_outcome(scene, summary, rear);
     let centre = impact_centre(scene);
     Metrics {
         projectile,
@@ -122,7 +124,7 @@ fn impact_centre(scene: &Scene) -> [f64; 2] {
     [0, 1].map(|a| l.origin[a] + 0.5 * l.counts[a] as f64 * l.spacing + offset[a])
 }
 
-fn projectile_outcome(scene: &Scene, summary: &RunSummary) -> Option<ProjectileOutcome> {
+fn projectile_outcome(scene: &Scene, summary: &RunSummary, rear_face: f64) -> Option<ProjectileOutcome> {
     let spec = scene.projectile?;
     let axis = {
         let (s, c) = spec.obliquity_rad.sin_cos();
@@ -131,7 +133,6 @@ fn projectile_outcome(scene: &Scene, summary: &RunSummary) -> Option<ProjectileO
     let samples: Vec<_> = summary.history.iter().filter_map(|h| h.projectile.map(|p| (h.time_s, p))).collect();
     let (_, last) = *samples.last()?;
     let axial = dot(last.velocity_m_s, axis);
-    let rear_face = scene.lattice.origin[2];
     let perforated = axial > 0.0 && last.tip_m[2] < rear_face;
     let exit_time_s = samples.iter().rev().find(|(_, p)| p.contact_force_n != [0.0; 3]).map(|(t, _)| *t);
     let peak_deceleration_m_s2 =

@@ -1329,7 +1329,7 @@ impl Simulation {
         }
         let recent = &history[history.len() - SETTLING_SAMPLES..];
         let free = recent.iter().all(|s| s.projectile.is_some_and(|q| q.contact_force_n == [0.0; 3]));
-        let lowest = self.pairs.reference().iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+        let lowest = self.initial_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
         let beyond_rear = p.body.tip[2] < lowest && axial > 0.0;
         let settled = match self.numerics.stop {
             // The summed damage grew by less than 1e-6 of itself over the window.

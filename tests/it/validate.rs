@@ -9,8 +9,9 @@ use heterosph::export::validation::{self, BEGIN, END};
 fn validate_writes_the_comparison_between_its_markers() {
     let dir = temp_dir("validate");
     let campaign = dir.join("tiny.toml");
-    // The paper target at 10 mm, 200 x 200 x 50 mm: a slow rod that stops and a fast one that
-    // perforates, homogeneous and random x 2 seeds; each run stops as soon as the rod's fate is known.
+    // The paper target at 10 mm, 200 x 200 x 50 mm: a fast rod that perforates and a slow one still
+    // inside at the end time (its nose has not reached the particle columns), homogeneous and random
+    // x 2 seeds; each run stops as soon as the rod's fate is known.
     std::fs::write(
         &campaign,
         format!(
@@ -50,13 +51,20 @@ fn validate_writes_the_comparison_between_its_markers() {
     println!("{text}");
     assert!(text.starts_with("# Before\n\n") && text.ends_with("\n\n## After\nkept\n"), "{text}");
     assert!(!text.contains("old table"));
-    assert!(text.contains("8 of 8 jobs ok, 0 failed, 0 pending"), "{text}");
-    // One row per striking velocity (the experiment's 150 has no simulation; 40 has no experiment).
-    for row in ["| 40 | – |", "| 150 | 0 | pending |", "| 500 | 400 |"] {
+    assert!(
+        text.contains("4 of 8 jobs ok, 4 with the rod still inside at the end time, 0 failed, 0 pending"),
+        "{text}"
+    );
+    // One row per striking velocity with an experiment or a decided run (the experiment's 150 has no
+    // simulation; the 40 m/s runs are undecided, listed by name, and no number is made up for them).
+    for row in ["| 150 | 0 | pending |", "| 500 | 400 |"] {
         assert!(text.contains(row), "no row {row:?} in\n{text}");
     }
-    // The 40 m/s rod stops in every run, the 500 m/s rod perforates in every run.
-    assert!(text.contains("| 2 of 2 |") && text.contains("| 0 of 2 |"), "{text}");
+    assert!(!text.contains("| 40 |"), "{text}");
+    let undecided = text.split("Jobs whose rod was still inside at the end time").nth(1).expect("the undecided list");
+    assert_eq!(undecided.matches("at 40 m/s)").count(), 4, "{text}");
+    // The 500 m/s rod perforates in every run.
+    assert!(text.contains("| 2 of 2 |"), "{text}");
     assert!(text.contains("| experiment | no fit: 1 perforating striking velocity"), "{text}");
     assert!(text.contains("Convergence"), "{text}");
     let file = std::fs::File::open(dir.join("v.png")).unwrap();
