@@ -294,13 +294,15 @@ fn parquet_tables_open_in_pyarrow() {
     let out = dir.join("out");
     assert_eq!(heterosph().args(["submit", "--out"]).arg(&out).arg(&path).status().unwrap().code(), Some(0));
     assert_eq!(heterosph().arg("export").arg(&out).status().unwrap().code(), Some(0));
+    // Three field types x ten metrics, less the residual velocity: the 50 us runs end with the rod
+    // still inside, so it has no value to count.
     let script = format!(
         "import pyarrow.parquet as pq\n\
          s = pq.read_table({summary:?})\n\
          assert s.num_rows == 6, s.num_rows\n\
-         for c in ['job_id', 'field', 'status', 'residual_velocity_m_s', 'asymmetry_index_1', 'coarse_asymmetry_index_1', 'damaged_fraction_1']:\n    assert c in s.column_names, c\n\
+         for c in ['job_id', 'field', 'status', 'outcome', 'residual_velocity_m_s', 'asymmetry_index_1', 'coarse_asymmetry_index_1', 'damaged_fraction_1']:\n    assert c in s.column_names, c\n\
          st = pq.read_table({stats:?})\n\
-         assert st.num_rows == 3 * 10, st.num_rows\n\
+         assert st.num_rows == 3 * 9, st.num_rows\n\
          assert {{'mean', 'ci95_lo', 'ci95_hi', 'p05', 'p50', 'p95', 'mann_whitney_p', 'ks_p'}} <= set(st.column_names)\n\
          h = pq.read_table({histories:?})\n\
          assert h.num_rows > 6 * 10 and 't_s' in h.column_names\n\
