@@ -53,6 +53,12 @@ pub fn physics_key(job: &Job) -> Result<String, String> {
     canonical_json(&toml::Value::Table(scene))
 }
 
+/// A short digest of the job's physics key: the simulation it stands for, whoever ran it (`None`
+/// where the key cannot be written).
+pub fn simulation_id(job: &Job) -> Option<String> {
+    physics_key(job).ok().map(|key| hash_hex(&key))
+}
+
 /// A key's canonical JSON text: keys sorted, -0.0 written as 0.0, NaN and infinities refused.
 pub fn canonical_json(value: &toml::Value) -> Result<String, String> {
     Ok(match value {

@@ -34,8 +34,9 @@ pub struct Row {
     pub sample: Vec<(String, f64)>,
     pub status: String,
     pub reason: String,
-    /// The job whose simulation this row's result is (`result_of`), if not its own.
-    pub result_of: Option<String>,
+    /// The simulation this row's result is (`plan::simulation_id`): jobs of equal physics share it,
+    /// whichever shard ran them and whether or not one committed the other's result.
+    pub simulation: String,
     /// How the projectile's flight ended (`metrics::Fate` in the file's words; "failed" for a failed
     /// job, "" without a projectile).
     pub outcome: String,
@@ -105,7 +106,7 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             sample: job.sample.iter().map(|(k, v)| (k.clone(), v.as_float().unwrap_or(f64::NAN))).collect(),
             status: r["status"].as_str().unwrap_or("unknown").to_string(),
             reason: r["reason"].as_str().unwrap_or("").to_string(),
-            result_of: r["result_of"].as_str().map(str::to_string),
+            simulation: crate::campaign::plan::simulation_id(job).unwrap_or_else(|| job.id.clone()),
             outcome: if r["status"] == "ok" {
                 r.pointer("/metrics/projectile/outcome").and_then(|v| v.as_str()).unwrap_or("").to_string()
             } else {
@@ -180,7 +181,7 @@ pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
             field: r.field.clone(),
             point: r.cell.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" "),
             ok: r.status == "ok",
-            run: r.result_of.clone().unwrap_or_else(|| r.id.clone()),
+            run: r.simulation.clone(),
             metrics: r.metrics.clone(),
         })
         .collect()

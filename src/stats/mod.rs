@@ -20,9 +20,8 @@ pub struct Outcome {
     /// The parameter point: the job's cell without the field, as "key=value ..." ("" for none).
     pub point: String,
     pub ok: bool,
-    /// The simulation the outcome comes from: the job's own id, or the job whose result it shares
-    /// (`result_of`: the homogeneous replicates are one simulation). Each is one sample, however
-    /// many jobs carry it.
+    /// The simulation the outcome comes from (`plan::simulation_id`: the homogeneous replicates are
+    /// one simulation). Each is one sample, however many jobs carry it, whichever shard ran them.
     pub run: String,
     /// Metric name -> value (only ok jobs count).
     pub metrics: BTreeMap<String, f64>,

@@ -202,11 +202,13 @@ fn summary_has_a_column_per_sampled_key_and_stats_pool_the_points() {
         first[speed_column].parse::<f64>().unwrap(),
         plan.jobs[0].scene["projectile"]["speed_m_s"].as_float().unwrap()
     );
-    // One group per field type, pooling 8 points x 2 replicates.
+    // One group per field type, pooling 8 points x 2 replicates; the homogeneous replicates of a
+    // point are one simulation (they draw no random numbers), so that group has 8 samples.
     let stats = summary::statistics(&rows);
     let residual: Vec<_> = stats.iter().filter(|s| s.metric == "residual_velocity_m_s").collect();
     assert_eq!(residual.len(), 3);
-    assert!(residual.iter().all(|s| s.n == 16 && s.point.is_empty()), "{residual:?}");
+    let samples = |s: &&heterosph::stats::MetricStats| if s.field == "homogeneous" { 8 } else { 16 };
+    assert!(residual.iter().all(|s| s.n == samples(s) && s.point.is_empty()), "{residual:?}");
     // LHS over [450, 550): the mean of the 8 stratified speeds is within half a stratum of 500.
     assert!((residual[0].mean - 250.0).abs() < 0.5 * 100.0 / 8.0 / 2.0, "{}", residual[0].mean);
     std::fs::remove_dir_all(&dir).unwrap();
