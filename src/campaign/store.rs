@@ -211,7 +211,8 @@ pub fn record_plan(dir: &Path, campaign_text: &str, plan: &Plan) -> Result<()> {
 pub enum Record {
     /// None there, or one committed under an earlier plan (a changed campaign): the job is to run.
     Missing,
-    Committed(CommitHeader),
+    /// Its header, and the whole file as read, so that no reader reads it twice.
+    Committed(CommitHeader, Box<serde_json::Value>),
     /// A file that cannot be this job's result (truncated, garbage, another job's, an ok result
     /// without its metrics): the file, and why. The job is to run again.
     Corrupt(PathBuf, String),
@@ -230,7 +231,7 @@ pub fn record(dir: &Path, job: &Job, plan_hash: &str) -> Record {
         Ok(v) => v,
         Err(e) => return Record::Corrupt(path, format!("does not parse ({e}): truncated or not a result")),
     };
-    let header: CommitHeader = match serde_json::from_value(value.clone()) {
+    let header = match CommitHeader::deserialize(&value) {
         Ok(h) => h,
         Err(e) => return Record::Corrupt(path, format!("has no commit header ({e})")),
     };
@@ -243,13 +244,13 @@ pub fn record(dir: &Path, job: &Job, plan_hash: &str) -> Record {
     if header.status == JobStatus::Ok && !value.get("metrics").is_some_and(|m| m.is_object()) {
         return Record::Corrupt(path, "is ok but has no metrics".into());
     }
-    Record::Committed(header)
+    Record::Committed(header, Box::new(value))
 }
 
 /// A job's committed header under `dir`, if its result.json is a sound record of it under the plan.
 pub fn committed(dir: &Path, job: &Job, plan_hash: &str) -> Option<CommitHeader> {
     match record(dir, job, plan_hash) {
-        Record::Committed(header) => Some(header),
+        Record::Committed(header, _) => Some(header),
         Record::Missing | Record::Corrupt(..) => None,
     }
 }
@@ -266,8 +267,8 @@ pub fn status_of_jobs<'a>(dir: &Path, plan_hash: &str, jobs: impl IntoIterator<I
     for job in jobs {
         s.total += 1;
         match record(dir, job, plan_hash) {
-            Record::Committed(h) if h.status == JobStatus::Ok => s.done += 1,
-            Record::Committed(_) => s.failed += 1,
+            Record::Committed(h, _) if h.status == JobStatus::Ok => s.done += 1,
+            Record::Committed(..) => s.failed += 1,
             Record::Missing => s.pending += 1,
             Record::Corrupt(path, why) => {
                 s.pending += 1;

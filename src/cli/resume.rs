@@ -37,28 +37,24 @@ pub fn run(args: Args) -> Result<Outcome> {
     // The output settings may change between runs (they are not part of the job key): those of the
     // campaign file if it is still there, else those of the copy.
     let mut output = None;
-    let check = |path: &Path, campaign: &Campaign, against: &str| -> Result<()> {
-        let now = plan::expand(campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    if let Some(path) = source.filter(|p| p.exists()) {
+        let campaign = Campaign::load(&path)?;
+        let now = plan::expand(&campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         if now.hash != plan.hash {
-            let keys = changed_keys(against, &campaign.text);
+            let keys = changed_keys(&copy_text, &campaign.text);
+            let changed = if keys.is_empty() {
+                "no key differs from the copy in the directory".to_string()
+            } else {
+                format!("changed: {}", keys.join(", "))
+            };
             bail!(
-                "{}: {} changed since the plan was written ({}; plan: {}; now: {}); submit it to a new directory, or restore it",
+                "{}: {} changed since the plan was written ({changed}; plan: {}; now: {}); submit it to a new directory, or restore it",
                 args.dir.display(),
                 path.display(),
-                if keys.is_empty() {
-                    "no key differs from the copy in the directory".into()
-                } else {
-                    format!("changed: {}", keys.join(", "))
-                },
                 plan.description,
                 now.description
             );
         }
-        Ok(())
-    };
-    if let Some(path) = source.filter(|p| p.exists()) {
-        let campaign = Campaign::load(&path)?;
-        check(&path, &campaign, &copy_text)?;
         output = Some(campaign.output);
     }
     let output = match output {

@@ -65,14 +65,11 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
     let (mut runs, mut failed) = (Vec::new(), Vec::new());
     for job in &plan.jobs {
         let path = dir.join("jobs").join(&job.id).join("result.json");
-        match crate::campaign::store::record(dir, job, &plan.hash) {
-            crate::campaign::store::Record::Committed(_) => {}
+        let r = match crate::campaign::store::record(dir, job, &plan.hash) {
+            crate::campaign::store::Record::Committed(_, r) => r,
             crate::campaign::store::Record::Missing => continue,
             crate::campaign::store::Record::Corrupt(path, why) => anyhow::bail!("{}: {why}", path.display()),
-        }
-        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        let r: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("{} does not parse", path.display()))?;
+        };
         if r["status"] != "ok" {
             failed.push(format!("{} ({})", job.id, r["reason"].as_str().unwrap_or("no reason recorded")));
             continue;

@@ -78,13 +78,8 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
     let mut out = Vec::new();
     for job in &plan.jobs {
         // Only a sound record of this job under this plan (`store::record`; export names the others).
-        if crate::campaign::store::committed(dir, job, &plan.hash).is_none() {
-            continue;
-        }
-        let Ok(text) = std::fs::read_to_string(dir.join("jobs").join(&job.id).join("result.json")) else {
-            continue;
-        };
-        let Ok(r) = serde_json::from_str::<serde_json::Value>(&text) else {
+        let crate::campaign::store::Record::Committed(_, r) = crate::campaign::store::record(dir, job, &plan.hash)
+        else {
             continue;
         };
         let mut metrics: BTreeMap<String, f64> = METRICS

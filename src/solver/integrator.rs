@@ -467,11 +467,6 @@ impl Simulation {
         &self.initial_position
     }
 
-    /// How often the reference configuration was updated so far.
-    pub fn reference_updates(&self) -> u64 {
-        self.reference_updates
-    }
-
     pub fn position(&self) -> &[Vec3] {
         &self.position
     }
