@@ -89,22 +89,27 @@ pub struct Metrics {
     /// The asymmetry index of the damage smoothed over the projectile's radius (`coarse_asymmetry_index`).
     pub coarse_asymmetry_index: f64,
     pub angular_spectrum: Option<AngularSpectrum>,
-    /// The damage field D at the output time, in particle order (see `lattice_counts`).
+    /// The damage field D at the output time on the lattice's cells, in cell order (see
+    /// `lattice_counts`): each cell's particle, or on a turned lattice the particle nearest its site.
     pub damage_field: Vec<f64>,
-    /// Particles along x, y, z; particle (ix, iy, iz) is index ix + nx (iy + ny iz).
+    /// Cells along x, y, z; cell (ix, iy, iz) is index ix + nx (iy + ny iz).
     pub lattice_counts: [usize; 3],
 }
 
 pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metrics {
     let lattice = &scene.lattice;
-    let damage: Vec<f64> = sim.damage().collect();
+    // The damage on the lattice's cells, each the particle's nearest its site (a turned lattice's
+    // particles do not sit on the cells): the crack measures and pictures work on the cells.
+    let sites = scene.packing.site_particles(lattice, sim.reference_position());
+    let particle_damage: Vec<f64> = sim.damage().collect();
+    let damage: Vec<f64> = sites.iter().map(|&i| particle_damage[i]).collect();
     // The rear face as the solver's stop rule sees it: the lowest particle's centre.
     let rear = sim.reference_position().iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
     let projectile = projectile_outcome(scene, summary, rear);
     let centre = impact_centre(scene);
     Metrics {
         projectile,
-        damage: damage_measures(lattice, &damage, sim),
+        damage: damage_measures(lattice, &sites, &particle_damage, sim),
         symmetry: symmetry_indices(lattice, &damage),
         coarse_asymmetry_index: coarse_asymmetry_index(
             lattice.counts,
@@ -160,7 +165,8 @@ fn projectile_outcome(scene: &Scene, summary: &RunSummary, rear_face: f64) -> Op
     })
 }
 
-fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> DamageMeasures {
+/// `sites`: the particle each lattice cell reads (`Packing::site_particles`); `damage` per particle.
+fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], sim: &Simulation) -> DamageMeasures {
     let [nx, ny, nz] = lattice.counts;
     let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
     let volume = sim.initial_volume();
@@ -175,7 +181,7 @@ fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> Damag
             let (mut hit, mut all) = (0.0, 0.0);
             for iy in 0..ny {
                 for ix in 0..nx {
-                    let i = lattice.index([ix, iy, iz]);
+                    let i = sites[lattice.index([ix, iy, iz])];
                     all += volume[i];
                     if cracked[i] {
                         hit += volume[i];
@@ -192,7 +198,7 @@ fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> Damag
         let mut columns = 0;
         for iy in 0..ny {
             for ix in 0..nx {
-                let i = lattice.index([ix, iy, iz]);
+                let i = sites[lattice.index([ix, iy, iz])];
                 let u = sub(position[i], reference[i]);
                 if cracked[i] || dot(u, u) > lattice.spacing * lattice.spacing {
                     columns += 1;
@@ -203,7 +209,8 @@ fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> Damag
     };
     let diameter = |area: f64| (4.0 * area / std::f64::consts::PI).sqrt();
     let (front, rear) = (face_area(nz - 1), face_area(0));
-    let (crack_count, largest_crack_particles) = crack_components(lattice, &cracked);
+    let cracked_cells: Vec<bool> = sites.iter().map(|&i| cracked[i]).collect();
+    let (crack_count, largest_crack_particles) = crack_components(lattice, &cracked_cells);
     DamageMeasures {
         damaged_fraction_1,
         mean_damage_1,
@@ -218,8 +225,8 @@ fn damage_measures(lattice: &Lattice, damage: &[f64], sim: &Simulation) -> Damag
     }
 }
 
-/// Connected components of cracked particles on the 6-neighbour lattice (union-find): the number of
-/// components with at least MIN_CRACK_PARTICLES particles, and the largest size.
+/// Connected components of cracked cells on the 6-neighbour lattice (union-find; `cracked` in cell
+/// order): the number of components with at least MIN_CRACK_PARTICLES cells, and the largest size.
 pub fn crack_components(lattice: &Lattice, cracked: &[bool]) -> (usize, usize) {
     let n = cracked.len();
     let mut parent: Vec<usize> = (0..n).collect();

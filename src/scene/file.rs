@@ -41,6 +41,10 @@ pub struct BlockFile {
     pub jitter_spacings: f64,
     /// Seed of the jitter's random moves (default 0); the same seed gives the same packing.
     pub jitter_seed: Option<u64>,
+    /// Turn of the lattice about the impact axis (z) through the block's centre, in degrees (default
+    /// 0: the lattice's axes along the block's edges). The turned lattice is cut to the block.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lattice_angle_deg: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

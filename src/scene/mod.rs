@@ -147,6 +147,16 @@ impl Scene {
                 "the strength channel needs a [material.concrete] section (an elastic body has no strength)",
             ));
         }
+        if let Some(h) = &heterogeneity
+            && packing.angle != 0.0
+            && h.field != crate::heterogeneity::FieldType::Homogeneous
+        {
+            return Err(invalid(
+                "[heterogeneity] field",
+                h.field,
+                "a turned lattice ([block] lattice_angle_deg) carries the homogeneous material only: the fields are drawn on the lattice's cells",
+            ));
+        }
         let numerics = validate_numerics(&file.numerics)?;
         if numerics.separation == Separation::Stretch && matches!(material, Material::LinearElastic(_)) {
             return Err(invalid(
@@ -181,19 +191,20 @@ impl Scene {
     pub fn setup(&self) -> Setup {
         use crate::heterogeneity::Channel;
         let lattice = &self.lattice;
-        let n = lattice.len();
         let cell_volume = lattice.spacing.powi(3);
         let position = self.packing.positions(lattice);
-        let constraints = (0..n).filter_map(|i| self.constraint_of(i)).collect();
+        let n = position.len();
+        let cell: Vec<[usize; 3]> = position.iter().map(|&x| lattice.cell_containing(x)).collect();
+        let constraints = (0..n).filter_map(|i| self.constraint_of(i, cell[i])).collect();
         let density = self.material.elastic().density;
         let mut mass = vec![density * cell_volume; n];
         let mut strength_factor = vec![1.0; n];
         if let (Some(spec), Some(field)) = (&self.heterogeneity, self.field()) {
             if matches!(spec.channel, Channel::Weights | Channel::Both) {
-                mass.iter_mut().zip(&field.factor).for_each(|(m, f)| *m *= f);
+                mass.iter_mut().zip(&cell).for_each(|(m, &c)| *m *= field.factor[lattice.index(c)]);
             }
             if matches!(spec.channel, Channel::Strength | Channel::Both) {
-                strength_factor = field.factor;
+                strength_factor = cell.iter().map(|&c| field.factor[lattice.index(c)]).collect();
             }
         }
         Setup {
@@ -213,8 +224,7 @@ impl Scene {
         }
     }
 
-    fn constraint_of(&self, i: usize) -> Option<Constraint> {
-        let c = self.lattice.cell(i);
+    fn constraint_of(&self, i: usize, c: [usize; 3]) -> Option<Constraint> {
         let mut out = Constraint { particle: i as u32, mask: [false; 3], velocity: [0.0; 3] };
         for b in &self.boundaries {
             if b.faces.iter().any(|&f| self.lattice.near_face(c, f.axis(), f.is_min(), b.layers)) {
@@ -317,7 +327,12 @@ fn validate_packing(block: &file::BlockFile) -> Result<Packing, Invalid> {
     {
         return Err(invalid("[block] jitter_seed", seed, "moves nothing unless [block] jitter_spacings > 0"));
     }
-    Ok(Packing { jitter, seed: block.jitter_seed.unwrap_or(0) })
+    let angle = block.lattice_angle_deg.unwrap_or(0.0);
+    // Beyond a right angle the square lattice repeats itself.
+    if !(angle.is_finite() && angle.abs() <= 90.0) {
+        return Err(invalid("[block] lattice_angle_deg", angle, "must be within [-90, 90] degrees"));
+    }
+    Ok(Packing { jitter, seed: block.jitter_seed.unwrap_or(0), angle: angle.to_radians() })
 }
 
 fn validate_boundary(k: usize, b: &file::BoundaryFile, lattice: &Lattice) -> Result<BoundarySet, Invalid> {

@@ -249,3 +249,22 @@ fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry()
     // round-off and far below it).
     assert!(regular.symmetry.asymmetry_index < 1e-6 && m.symmetry.asymmetry_index > 0.01, "{:?}", m.symmetry);
 }
+
+#[test]
+fn a_turned_lattice_perforates_with_a_closed_balance() {
+    // The lattice turned by 30 degrees about the impact axis and cut to the block: the rod meets rows
+    // that no longer run along the block's edges, and the fixed edges are ragged. The same gates as
+    // the jittered packing's (the cracks' turn is measured at full scale, docs/VALIDATION.md).
+    let (summary, m) = coarse_paper_target("300e-6", "lattice_angle_deg = 30", "separation = \"stretch\"");
+    println!(
+        "turned: {:?}, V_r {:.1} m/s, A {:.2e}, energy error {:.2e}",
+        summary.stop_reason,
+        m.projectile.unwrap().residual_velocity_m_s,
+        m.symmetry.asymmetry_index,
+        summary.max_relative_energy_error
+    );
+    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
+    assert!(m.projectile.unwrap().perforated);
+    // PHYSICS.md §5.5's gate.
+    assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
+}

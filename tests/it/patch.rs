@@ -19,9 +19,11 @@ fn affine_motion_gives_exact_deformation_gradient_with_random_volumes() {
     let rate = Mat3([[120.0, -30.0, 5.0], [10.0, -80.0, 45.0], [-60.0, 25.0, 15.0]]);
     let translation: Vec3 = [1e-4, -2e-4, 3e-4];
     let mut rng = ChaCha8Rng::seed_from_u64(42);
-    // On the lattice's sites and on the most irregular packing a scene may ask for ([block]
-    // jitter_spacings = 0.25): the correction makes F exact whatever the particles' arrangement.
-    for packing in [Packing::default(), Packing { jitter: 0.25, seed: 3 }] {
+    // On the lattice's sites, on the most irregular packing a scene may ask for ([block]
+    // jitter_spacings = 0.25), and on the lattice turned by 30 degrees and cut to the block (ragged
+    // faces): the correction makes F exact whatever the particles' arrangement.
+    let turned = Packing { angle: 30f64.to_radians(), ..Packing::default() };
+    for packing in [Packing::default(), Packing { jitter: 0.25, seed: 3, angle: 0.0 }, turned] {
         let reference = packing.positions(&lattice);
         // Volumes oscillated by up to ±90 %, as the paper's strongest mass oscillation.
         let volume: Vec<f64> =
