@@ -26,7 +26,7 @@ for t in "$t1" "$t2"; do
 done
 wait
 for t in "$t1" "$t2"; do
-  grep -q 'stop: EndTime' "$work/log-$t" || { echo "run to $t s did not reach its end time:" >&2; cat "$work/log-$t" >&2; exit 1; }
+  grep -q 'stop: end_time' "$work/log-$t" || { echo "run to $t s did not reach its end time:" >&2; cat "$work/log-$t" >&2; exit 1; }
   callgrind_annotate --threshold=100 "$work/cg-$t" >"$work/annotated-$t"
 done
 python3 - "$work" "$t1" "$t2" <<'EOF'

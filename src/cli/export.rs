@@ -46,7 +46,8 @@ pub fn run(args: Args) -> Result<Outcome> {
         stats.len(),
         args.dir.display()
     );
-    Ok(if rows.len() == plan.jobs.len() { Outcome::Ok } else { Outcome::Failed })
+    let failed = rows.iter().filter(|r| r.status != "ok").count();
+    Ok(Outcome::of_jobs(failed, plan.jobs.len() - rows.len()))
 }
 
 #[cfg(feature = "parquet")]

@@ -53,7 +53,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let field = crate::heterogeneity::sample(&spec, &scene.lattice);
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name).join("fields"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let stem = format!("{}-{:?}-seed{}", scene.name, spec.field, spec.seed).to_lowercase();
+    let stem = format!("{}-{}-seed{}", scene.name, crate::scene::file_name(&spec.field), spec.seed);
     let range =
         (field.selected_moments.min.min(field.renormalisation), field.selected_moments.max.max(field.renormalisation));
     let picture = out.join(format!("{stem}-mass-factor.png"));
@@ -70,9 +70,9 @@ pub fn run(args: Args) -> Result<Outcome> {
     std::fs::write(&json, serde_json::to_string_pretty(&report)?)
         .with_context(|| format!("cannot write {}", json.display()))?;
     eprintln!(
-        "{}: {:?} seed {}: {:.1} % of the particles selected, factors {:.4}..{:.4} (mean {:.4}); wrote {} and {}",
+        "{}: {} seed {}: {:.1} % of the particles selected, factors {:.4}..{:.4} (mean {:.4}); wrote {} and {}",
         scene.name,
-        spec.field,
+        crate::scene::file_name(&spec.field),
         spec.seed,
         100.0 * field.selected_particle_fraction,
         range.0,

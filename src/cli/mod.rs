@@ -1,5 +1,4 @@
-//! The command line: one file per subcommand. Exit codes: 0 all ok, 1 a run failed (its result is
-//! still written), 2 bad input or an I/O error.
+//! The command line: one file per subcommand, and the exit codes of all of them (`EXIT_CODES`).
 
 mod convergence;
 mod export;
@@ -17,7 +16,12 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "heterosph", version, about = "Stochastic ensembles of SPH impact simulations on concrete")]
+#[command(
+    name = "heterosph",
+    version,
+    about = "Stochastic ensembles of SPH impact simulations on concrete",
+    after_help = EXIT_CODES
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -37,7 +41,7 @@ enum Command {
     Resume(resume::Args),
     /// Done / failed / pending counts of a results directory.
     Status(status::Args),
-    /// Write summary.csv and stats.csv of a results directory.
+    /// Write the summary, statistics and histories of a results directory (Parquet, or CSV).
     Export(export::Args),
     /// Write (and with --submit, submit) Slurm batch scripts that run a campaign as a job array.
     Slurm(slurm::Args),
@@ -49,10 +53,37 @@ enum Command {
     Convergence(convergence::Args),
 }
 
-/// What a command ended with.
+/// Every command's exit codes, as `--help` prints them (README.md "Exit codes" quotes it).
+pub const EXIT_CODES: &str = "\
+Exit codes (every command):
+  0  done: every run or job asked for finished and is committed
+  1  finished, but a run failed (diverged, or past its deadline); its record says why
+  2  error: bad input, an I/O error or a held lock; the message names the file
+  3  incomplete: interrupted, or jobs still to run; `heterosph resume DIR` goes on
+A campaign with jobs still to run and others failed is incomplete (3).";
+
+/// What a command ended with (an error is exit code 2); see `EXIT_CODES`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Outcome {
+    /// Exit code 0.
     Ok,
+    /// Exit code 1.
     Failed,
+    /// Exit code 3.
+    Incomplete,
+}
+
+impl Outcome {
+    /// The outcome of a campaign's jobs: incomplete while any is to run, failed if any failed.
+    pub fn of_jobs(failed: usize, pending: usize) -> Outcome {
+        if pending > 0 {
+            Outcome::Incomplete
+        } else if failed > 0 {
+            Outcome::Failed
+        } else {
+            Outcome::Ok
+        }
+    }
 }
 
 pub fn main() -> ExitCode {
@@ -73,6 +104,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,
         Ok(Outcome::Failed) => ExitCode::from(1),
+        Ok(Outcome::Incomplete) => ExitCode::from(3),
         Err(e) => {
             crate::run::log::line(&format!("error: {e:#}"));
             ExitCode::from(2)

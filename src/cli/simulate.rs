@@ -88,7 +88,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
     write_atomically(&out.join("result.json"), json.as_bytes())?;
     eprintln!(
-        "{}: setup {:.2} s; {} steps to t = {:.3e} s in {:.2} s ({:.1} ms/step, {:.3e} particle-steps/s on {} threads); max energy error {:.3} %; stop: {:?}",
+        "{}: setup {:.2} s; {} steps to t = {:.3e} s in {:.2} s ({:.1} ms/step, {:.3e} particle-steps/s on {} threads); max energy error {:.3} %; stop: {}",
         scene.name,
         setup_wall_time_s,
         summary.steps,
@@ -98,7 +98,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         summary.particle_steps_per_s,
         summary.threads,
         100.0 * summary.max_relative_energy_error,
-        summary.stop_reason
+        summary.stop_reason.describe()
     );
     let (t, per_step) = (&summary.phase_times, 1e3 / summary.steps.max(1) as f64);
     eprintln!(
@@ -137,7 +137,8 @@ pub fn run(args: Args) -> Result<Outcome> {
     }
     Ok(match summary.stop_reason {
         StopReason::EndTime | StopReason::ProjectileExited | StopReason::ProjectileStopped => Outcome::Ok,
-        StopReason::Diverged(_) | StopReason::Interrupted | StopReason::Deadline => Outcome::Failed,
+        StopReason::Diverged(_) | StopReason::Deadline => Outcome::Failed,
+        StopReason::Interrupted => Outcome::Incomplete,
     })
 }
 

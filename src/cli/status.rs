@@ -19,5 +19,5 @@ pub fn run(args: Args) -> Result<Outcome> {
     for corrupt in &s.corrupt {
         println!("corrupt (pending; resume runs it again): {corrupt}");
     }
-    Ok(if s.failed > 0 || s.pending > 0 { Outcome::Failed } else { Outcome::Ok })
+    Ok(Outcome::of_jobs(s.failed, s.pending))
 }

@@ -156,5 +156,5 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
 }
 
 fn outcome(status: &crate::campaign::store::Status) -> Outcome {
-    if status.failed > 0 || status.pending > 0 { Outcome::Failed } else { Outcome::Ok }
+    Outcome::of_jobs(status.failed, status.pending)
 }

@@ -26,6 +26,21 @@ fn numbers(name: &str, values: impl Iterator<Item = f64>) -> Column {
     Column::new(name.into(), values.collect::<Vec<f64>>())
 }
 
+/// A grid or zip key's column: numbers as f64 (integers too, where the campaign mixes them with
+/// floats), whole numbers alone as i64, booleans as booleans, anything else as text.
+fn cell_column(name: &str, values: Vec<&toml::Value>) -> Column {
+    use toml::Value;
+    if values.iter().all(|v| v.is_integer()) {
+        Column::new(name.into(), values.iter().filter_map(|v| v.as_integer()).collect::<Vec<i64>>())
+    } else if values.iter().all(|v| v.is_integer() || v.is_float()) {
+        numbers(name, values.iter().map(|v| v.as_float().unwrap_or_else(|| v.as_integer().unwrap_or(0) as f64)))
+    } else if values.iter().all(|v| matches!(v, Value::Boolean(_))) {
+        Column::new(name.into(), values.iter().filter_map(|v| v.as_bool()).collect::<Vec<bool>>())
+    } else {
+        text(name, values.iter().map(|v| super::summary::cell_text(v)))
+    }
+}
+
 pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
     let mut columns = vec![
         Column::new("index".into(), rows.iter().map(|r| r.index as u64).collect::<Vec<u64>>()),
@@ -36,7 +51,7 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
     ];
     let keys: Vec<String> = rows.first().map(|r| r.cell.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
     for (k, key) in keys.iter().enumerate() {
-        columns.push(text(key, rows.iter().map(|r| r.cell[k].1.clone())));
+        columns.push(cell_column(key, rows.iter().map(|r| &r.cell[k].1).collect()));
     }
     if let Some(first) = rows.first().filter(|r| r.sample_point.is_some()) {
         let points = rows.iter().map(|r| r.sample_point.unwrap_or_default() as u64).collect::<Vec<u64>>();

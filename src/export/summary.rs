@@ -28,7 +28,8 @@ pub struct Row {
     pub field: String,
     pub replicate: usize,
     pub seed_hex: String,
-    pub cell: Vec<(String, String)>,
+    /// The grid and zip values by key path, as the campaign gives them (numbers stay numbers).
+    pub cell: Vec<(String, toml::Value)>,
     /// The [sample] point and its drawn values by key path (columns after the cell's).
     pub sample_point: Option<usize>,
     pub sample: Vec<(String, f64)>,
@@ -96,7 +97,7 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             field: job.field.clone(),
             replicate: job.replicate,
             seed_hex: format!("{:016x}", job.seed),
-            cell: job.cell.iter().filter(|(k, _)| k != "field").map(|(k, v)| (k.clone(), v.to_string())).collect(),
+            cell: job.cell.iter().filter(|(k, _)| k != "field").cloned().collect(),
             sample_point: job.sample_point,
             sample: job.sample.iter().map(|(k, v)| (k.clone(), v.as_float().unwrap_or(f64::NAN))).collect(),
             status: r["status"].as_str().unwrap_or("unknown").to_string(),
@@ -138,6 +139,11 @@ fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_string() }
 }
 
+/// A grid or zip value as a table cell: a string without its quotes, anything else as TOML writes it.
+pub fn cell_text(value: &toml::Value) -> String {
+    value.as_str().map_or_else(|| value.to_string(), str::to_string)
+}
+
 /// summary.csv: one row per job; a failed job's metrics are NaN.
 pub fn summary_csv(rows: &[Row]) -> String {
     let cell_keys: Vec<String> =
@@ -156,7 +162,7 @@ pub fn summary_csv(rows: &[Row]) -> String {
         let ok = r.status == "ok";
         let mut cells =
             vec![r.index.to_string(), r.id.clone(), r.field.clone(), r.replicate.to_string(), r.seed_hex.clone()];
-        cells.extend(r.cell.iter().map(|(_, v)| csv_field(v)));
+        cells.extend(r.cell.iter().map(|(_, v)| csv_field(&cell_text(v))));
         if let Some(point) = r.sample_point {
             cells.push(point.to_string());
             cells.extend(r.sample.iter().map(|(_, v)| format!("{v}")));

@@ -64,7 +64,7 @@ struct Series {
 }
 
 fn speed_of(row: &Row) -> Option<f64> {
-    row.cell.iter().find(|(k, _)| k == SPEED_KEY).and_then(|(_, v)| v.parse::<f64>().ok())
+    row.cell.iter().find(|(k, _)| k == SPEED_KEY).and_then(|(_, v)| v.as_float().or(v.as_integer().map(|i| i as f64)))
 }
 
 fn load(dir: &Path) -> Result<Series> {

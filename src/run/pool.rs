@@ -193,12 +193,12 @@ pub fn run_jobs(
                     Some(id) => format!("(the result of job {id}, same physics)"),
                 };
                 let line = format!(
-                    "[{n}/{total}] job {} #{} ({}, replicate {}) {:?}{} {took}{}",
+                    "[{n}/{total}] job {} #{} ({}, replicate {}) {}{} {took}{}",
                     job.id,
                     job.index,
                     job.field,
                     job.replicate,
-                    status,
+                    crate::scene::file_name(&status),
                     residual.unwrap_or_default(),
                     reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default()
                 );

@@ -96,7 +96,7 @@ pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invali
     only("selected_fraction", h.selected_fraction.is_some(), projection, "the depth and laminar projections")?;
     only("feature_size_m", h.feature_size_m.is_some(), projection, "the depth and laminar projections")?;
     let required = |k: &str, v: Option<f64>| {
-        v.ok_or_else(|| invalid(key(k), "missing", format!("required by distribution = {d:?}")))
+        v.ok_or_else(|| invalid(key(k), "missing", format!("required by distribution = {}", super::file_value(&d))))
     };
     let distribution = match d {
         // The homogeneous field draws nothing: its distribution is never sampled.

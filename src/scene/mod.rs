@@ -38,8 +38,25 @@ pub struct Invalid {
     pub expected: String,
 }
 
-fn invalid(key: impl Into<String>, value: impl Debug, expected: impl Into<String>) -> Invalid {
-    Invalid { key: key.into(), value: format!("{value:?}"), expected: expected.into() }
+fn invalid(key: impl Into<String>, value: impl serde::Serialize + Debug, expected: impl Into<String>) -> Invalid {
+    Invalid { key: key.into(), value: file_value(&value), expected: expected.into() }
+}
+
+/// A value as the scene file writes it: `"depth_projection"`, not the code's `DepthProjection`.
+pub fn file_value(value: &(impl serde::Serialize + Debug)) -> String {
+    match toml::Value::try_from(value) {
+        Ok(toml::Value::Float(f)) => format!("{f:?}"),
+        Ok(v) => v.to_string(),
+        Err(_) => format!("{value:?}"),
+    }
+}
+
+/// A name as the files write it, unquoted: `depth_projection`, `ok`.
+pub fn file_name(value: &(impl serde::Serialize + Debug)) -> String {
+    match toml::Value::try_from(value) {
+        Ok(toml::Value::String(s)) => s,
+        _ => file_value(value),
+    }
 }
 
 /// `value` if it is positive and finite, else the error for `key`.

@@ -148,7 +148,11 @@ pub fn validate(p: &ProjectileFile, contact: &ContactFile, lattice: &Lattice) ->
             return Err(invalid(key("crh"), "missing", "an ogive nose needs its calibre radius head, e.g. crh = 3.0"));
         }
         (nose, Some(crh)) => {
-            return Err(invalid(key("crh"), crh, format!("applies to an ogive nose only, not to nose = {nose:?}")));
+            return Err(invalid(
+                key("crh"),
+                crh,
+                format!("applies to an ogive nose only, not to nose = {}", super::file_value(&nose)),
+            ));
         }
     };
     let shape = ProjectileShape { nose, radius, length: positive("length_m", p.length_m)? };

@@ -78,6 +78,20 @@ pub enum StopReason {
     Diverged(String),
 }
 
+impl StopReason {
+    /// As result.json names it (`kind`), with the detail: "end_time", "diverged: ...".
+    pub fn describe(&self) -> String {
+        match self {
+            StopReason::EndTime => "end_time".into(),
+            StopReason::ProjectileExited => "projectile_exited".into(),
+            StopReason::ProjectileStopped => "projectile_stopped".into(),
+            StopReason::Interrupted => "interrupted".into(),
+            StopReason::Deadline => "deadline".into(),
+            StopReason::Diverged(why) => format!("diverged: {why}"),
+        }
+    }
+}
+
 /// History samples over which an exited projectile must stay free and the damage settled before a
 /// run stops early.
 pub const SETTLING_SAMPLES: usize = 10;

@@ -115,7 +115,7 @@ fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on
     let before = results(&killed);
     assert!(before.len() >= 2 && before.len() < 6, "killed after {} jobs", before.len());
     let status = heterosph().arg("status").arg(&killed).output().unwrap();
-    assert_eq!(status.status.code(), Some(1), "pending jobs remain");
+    assert_eq!(status.status.code(), Some(3), "pending jobs remain: incomplete");
     assert!(String::from_utf8_lossy(&status.stdout).contains(&format!("done {}", before.len())));
     let resume = heterosph().args(["resume", "--threads", "1"]).arg(&killed).output().unwrap();
     assert_eq!(resume.status.code(), Some(0), "{}", String::from_utf8_lossy(&resume.stderr));
@@ -183,8 +183,9 @@ fn a_diverging_job_fails_alone_with_its_reason() {
     assert_eq!(failed[0]["scene"]["numerics"]["dt_safety"], 1.0);
     let status = heterosph().arg("status").arg(&out).output().unwrap();
     assert!(String::from_utf8_lossy(&status.stdout).contains("done 1  failed 1  pending 0  total 2"));
-    // The failed job keeps its row in the summary, with its status, reason and NaN metrics.
-    assert_eq!(heterosph().args(["export", "--format", "csv"]).arg(&out).status().unwrap().code(), Some(0));
+    // The failed job keeps its row in the summary, with its status, reason and NaN metrics; the
+    // export says a run failed (1).
+    assert_eq!(heterosph().args(["export", "--format", "csv"]).arg(&out).status().unwrap().code(), Some(1));
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     let failed_row = summary.lines().find(|l| l.contains(",failed,")).unwrap();
     assert!(failed_row.contains("diverged") && failed_row.ends_with("NaN"), "{failed_row}");
@@ -238,8 +239,8 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     let term = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     assert!(term.success());
     let output = child.wait_with_output().unwrap();
-    // It exits by itself, non-zero, saying what is left.
-    assert_eq!(output.status.code(), Some(1));
+    // It exits by itself, as incomplete, saying what is left.
+    assert_eq!(output.status.code(), Some(3), "{}", String::from_utf8_lossy(&output.stderr));
     let done = committed_jobs(&out);
     assert!(done < 6, "all jobs ran despite SIGTERM");
     // Nothing half-written: no temporary files, and every job directory that exists is committed.
@@ -266,6 +267,17 @@ fn a_job_past_its_deadline_fails_with_that_reason() {
     let rows = results_raw(&out);
     assert_eq!(rows.len(), 6);
     assert!(rows.iter().all(|r| r["status"] == "failed" && r["reason"].as_str().unwrap().starts_with("deadline")));
+    // Every job failed and none is left to run: status and export say "failed" (1), not done.
+    for command in ["status", "export"] {
+        let code = heterosph()
+            .arg(command)
+            .arg(&out)
+            .args(if command == "export" { &["--format", "csv"][..] } else { &[] })
+            .status()
+            .unwrap()
+            .code();
+        assert_eq!(code, Some(1), "{command} of a campaign whose every job failed");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -290,16 +302,19 @@ fn parquet_tables_open_in_pyarrow() {
         return;
     }
     let dir = temp_dir("parquet");
-    let path = quick_campaign(&dir, "parquet", "");
+    // A grid key of one number, whose column must be a number column, not text.
+    let path = quick_campaign(&dir, "parquet", "\"projectile.speed_m_s\" = [500.0]\n");
     let out = dir.join("out");
     assert_eq!(heterosph().args(["submit", "--out"]).arg(&out).arg(&path).status().unwrap().code(), Some(0));
     assert_eq!(heterosph().arg("export").arg(&out).status().unwrap().code(), Some(0));
     // Three field types x ten metrics, less the residual velocity: the 50 us runs end with the rod
     // still inside, so it has no value to count.
     let script = format!(
-        "import pyarrow.parquet as pq\n\
+        "import pyarrow as pa, pyarrow.parquet as pq\n\
          s = pq.read_table({summary:?})\n\
          assert s.num_rows == 6, s.num_rows\n\
+         assert s.schema.field('projectile.speed_m_s').type == pa.float64(), s.schema\n\
+         assert s.column('projectile.speed_m_s').to_pylist() == [500.0] * 6\n\
          for c in ['job_id', 'field', 'status', 'outcome', 'residual_velocity_m_s', 'asymmetry_index_1', 'coarse_asymmetry_index_1', 'damaged_fraction_1']:\n    assert c in s.column_names, c\n\
          st = pq.read_table({stats:?})\n\
          assert st.num_rows == 3 * 9, st.num_rows\n\
@@ -340,7 +355,7 @@ fn a_closed_output_pipe_loses_no_job() {
     let text = String::from_utf8_lossy(&status.stdout);
     assert!(text.contains("done 6  failed 0  pending 0  total 6"), "{text}");
     let log = std::fs::read_to_string(out.join("campaign.log")).unwrap();
-    assert_eq!(log.lines().filter(|l| l.contains("] job ") && l.contains(") Ok, ")).count(), 6, "{log}");
+    assert_eq!(log.lines().filter(|l| l.contains("] job ") && l.contains(") ok, ")).count(), 6, "{log}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -375,8 +390,8 @@ fn corrupt_records_are_named_skipped_and_rerun() {
 
     let export = heterosph().args(["export", "--format", "csv"]).arg(&out).output().unwrap();
     let stderr = String::from_utf8_lossy(&export.stderr);
-    // Not every job exported: not a success.
-    assert_eq!(export.status.code(), Some(1), "{stderr}");
+    // Not every job exported: incomplete, the corrupt ones to run again.
+    assert_eq!(export.status.code(), Some(3), "{stderr}");
     assert_eq!(stderr.matches("skipped a corrupt record").count(), 3, "{stderr}");
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     assert_eq!(summary.lines().count(), 1 + 3, "{summary}");
@@ -462,4 +477,15 @@ fn a_whole_campaign_submit_and_a_shard_refuse_each_other() {
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The exit-code table is one: `--help` prints the one the code returns, and README.md quotes it.
+#[test]
+fn the_exit_code_table_is_the_one_help_prints_and_readme_quotes() {
+    let help = heterosph().arg("--help").output().unwrap();
+    let help = String::from_utf8_lossy(&help.stdout);
+    let table = heterosph::cli::EXIT_CODES;
+    assert!(help.contains(table), "--help lacks the exit codes:\n{help}");
+    let readme = std::fs::read_to_string(repo_path("README.md")).unwrap();
+    assert!(readme.contains(table), "README.md does not quote the exit-code table");
 }

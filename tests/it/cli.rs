@@ -70,11 +70,11 @@ fn fields_writes_the_mass_factor_maps_and_the_field_numbers() {
     // section does not give; the defaults (coarse, rounded) apply.
     assert_eq!(status.code(), Some(0));
     for suffix in ["mass-factor.png", "phases.png", "json"] {
-        let file = format!("paper-target-transitionlayer-seed5{}{suffix}", if suffix == "json" { "." } else { "-" });
+        let file = format!("paper-target-transition_layer-seed5{}{suffix}", if suffix == "json" { "." } else { "-" });
         assert!(out.join(&file).is_file(), "{file} missing");
     }
     let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("paper-target-transitionlayer-seed5.json")).unwrap())
+        serde_json::from_str(&std::fs::read_to_string(out.join("paper-target-transition_layer-seed5.json")).unwrap())
             .unwrap();
     assert!(report["grains"]["grains_placed"].as_u64().unwrap() > 10);
     std::fs::remove_dir_all(&dir).unwrap();

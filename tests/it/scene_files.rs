@@ -140,10 +140,10 @@ fn a_turned_lattice_is_the_lattice_turned_and_cut_to_the_block() {
 
 #[test]
 fn a_turned_lattice_refuses_a_field_drawn_on_the_cells_and_a_turn_past_a_right_angle() {
-    let err = turned_block(120.0, "").err().expect("120 degrees accepted");
+    let err = turned_block(120.0, "").expect_err("120 degrees accepted");
     assert!(err.contains("[block] lattice_angle_deg") && err.contains("[-90, 90]"), "{err}");
     let field = "[heterogeneity]\nfield = \"random\"\ndistribution = \"uniform\"\namplitude = 0.1\nseed = 1\n";
-    let err = turned_block(45.0, field).err().expect("a random field on a turned lattice accepted");
+    let err = turned_block(45.0, field).expect_err("a random field on a turned lattice accepted");
     assert!(err.contains("[heterogeneity] field") && err.contains("homogeneous material only"), "{err}");
     let homogeneous = field.replace("\"random\"", "\"homogeneous\"");
     assert!(turned_block(45.0, &homogeneous).is_ok(), "{:?}", turned_block(45.0, &homogeneous).err());

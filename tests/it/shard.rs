@@ -126,7 +126,7 @@ fn sigterm_stops_a_shard_cleanly_and_the_same_shard_finishes_only_its_missing_jo
     assert!(Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap().success());
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert_eq!(output.status.code(), Some(3), "interrupted: incomplete; {stderr}");
     assert!(stderr.contains("submit --shard 0/2` finishes them"), "{stderr}");
     let done = committed_indices(&out);
     assert!(done.len() < 3 && done.iter().all(|i| i % 2 == 0), "committed after SIGTERM: {done:?}");
@@ -192,7 +192,7 @@ fn the_generated_batch_scripts_run_a_shard_and_gather_by_hand() {
     assert_ne!(bare.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&bare.stderr).contains("run this script with sbatch"));
     let gathered = Command::new("bash").arg(out.join("gather.sbatch")).output().unwrap();
-    assert_eq!(gathered.status.code(), Some(1), "2 of 7 rows: not complete");
+    assert_eq!(gathered.status.code(), Some(3), "2 of 7 rows: incomplete");
     assert_eq!(std::fs::read_to_string(out.join("summary.csv")).unwrap().lines().count(), 1 + 2);
     // Planning again names only the shards with missing jobs.
     let again = heterosph().args(["slurm", "--shards", "3", "--format", "csv", "--out"]).arg(&out).arg(&path).output();

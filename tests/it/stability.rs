@@ -77,9 +77,9 @@ fn run(name: &str, scene: &Scene) -> Outcome {
     };
     let s = &outcome.summary;
     println!(
-        "| {name} | {} | {:?} | {} | {:.2} | {:.3e} | {:.0} | {:.0} | {} | {} | {:.1} |",
+        "| {name} | {} | {} | {} | {:.2} | {:.3e} | {:.0} | {:.0} | {} | {} | {:.1} |",
         s.discretisation.particles,
-        s.stop_reason,
+        s.stop_reason.describe(),
         s.steps,
         s.wall_time_s,
         s.max_relative_energy_error,
@@ -111,11 +111,7 @@ fn failures(scene: &Scene, out: &Outcome) -> Vec<(&'static str, String)> {
     let s = &out.summary;
     let v0 = scene.projectile.unwrap().speed;
     let checks = [
-        (
-            "stop",
-            matches!(s.stop_reason, StopReason::EndTime | StopReason::ProjectileExited),
-            format!("{:?}", s.stop_reason),
-        ),
+        ("stop", matches!(s.stop_reason, StopReason::EndTime | StopReason::ProjectileExited), s.stop_reason.describe()),
         ("finite", out.finite, "non-finite position or velocity".into()),
         (
             "energy",
