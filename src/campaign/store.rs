@@ -17,7 +17,28 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// and the call, so concurrent writers (shards on a shared filesystem) never share one.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = write_temporary(path, bytes)?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        anyhow::Error::new(e).context(format!("cannot rename {} to {}", tmp.display(), path.display()))
+    })
+}
+
+/// Writes `path` through `write` on a temporary file beside it, then renames it into place; the
+/// temporary file is removed if anything fails (a full disk leaves nothing behind). The temporary
+/// name keeps the extension, for writers that choose the format by it (PNG).
+pub fn write_atomically_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let tmp = temporary_name(path);
+    let tmp = match path.extension().and_then(|e| e.to_str()) {
+        Some(ext) => tmp.with_extension(format!("tmp.{ext}")),
+        None => tmp,
+    };
+    let written = write(&tmp).and_then(|()| {
+        std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// Writes `path` only if it does not exist yet, atomically and race-free: the whole file is written
@@ -34,14 +55,33 @@ pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
     }
 }
 
-fn write_temporary(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
+/// A temporary name beside `path`, unique to the process and the call: `.NAME.PID-K.tmp`.
+fn temporary_name(path: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    let unique = format!(".{name}.{}-{}.tmp", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed));
-    let tmp = path.with_file_name(unique);
-    let mut file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    file.write_all(bytes).and_then(|_| file.sync_all()).with_context(|| format!("cannot write {}", tmp.display()))?;
-    Ok(tmp)
+    path.with_file_name(format!(".{name}.{}-{}.tmp", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)))
+}
+
+/// Whether a file name is one of the temporary names above.
+fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && (name.ends_with(".tmp") || name.contains(".tmp."))
+}
+
+fn write_temporary(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
+    let tmp = temporary_name(path);
+    let written =
+        File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display())).and_then(|mut file| {
+            file.write_all(bytes)
+                .and_then(|_| file.sync_all())
+                .with_context(|| format!("cannot write {}", tmp.display()))
+        });
+    match written {
+        Ok(()) => Ok(tmp),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
 }
 
 /// How a job ended.
@@ -156,14 +196,44 @@ impl Store {
         self.dir.join(self.shard.map_or("manifest.json".into(), |s| format!("manifest-{}.json", s.file_stem())))
     }
 
-    /// Commits a job: its other files first, result.json last (the commit point).
+    /// Commits a job: its other files first, result.json last (the commit point). If a write fails,
+    /// the files this call wrote go again, so that a job is committed whole or not at all.
     pub fn commit(&self, job: &Job, files: &[(&str, Vec<u8>)], result: &[u8]) -> Result<()> {
         let dir = self.job_dir(job);
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        for (name, bytes) in files {
-            write_atomically(&dir.join(name), bytes)?;
+        let mut written = Vec::new();
+        let all = files.iter().map(|(name, bytes)| (*name, bytes.as_slice())).chain([("result.json", result)]);
+        for (name, bytes) in all {
+            let path = dir.join(name);
+            if let Err(e) = write_atomically(&path, bytes) {
+                written.iter().for_each(|p: &PathBuf| drop(std::fs::remove_file(p)));
+                return Err(e);
+            }
+            written.push(path);
         }
-        write_atomically(&dir.join("result.json"), result)
+        Ok(())
+    }
+
+    /// Fails, naming the path and the cause, unless a file can be written in jobs/: checked before
+    /// any job runs, so that an unwritable store runs none.
+    pub fn check_writable(&self) -> Result<()> {
+        let probe = self.dir.join("jobs").join(".write-check");
+        write_atomically(&probe, b"heterosph\n")
+            .and_then(|()| std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display())))
+            .with_context(|| format!("{}: the results store is not writable", self.dir.display()))
+    }
+
+    /// Removes the temporary files an earlier run of this store's jobs left (killed while writing):
+    /// this store holds their lock, so no other writer owns them.
+    pub fn remove_stale_temporaries(&self, plan: &Plan) {
+        for job in self.jobs(plan) {
+            let Ok(entries) = std::fs::read_dir(self.job_dir(job)) else { continue };
+            for entry in entries.flatten() {
+                if entry.file_name().to_str().is_some_and(is_temporary) {
+                    let _ = std::fs::remove_file(entry.path());
+                }
+            }
+        }
     }
 
     /// Counts over this store's jobs (its shard's, when it has one).

@@ -102,6 +102,8 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
         crate::run::log::line(&first_line);
         return Ok(outcome(&store.status(plan)));
     }
+    store.check_writable()?;
+    store.remove_stale_temporaries(plan);
     let log_path = store.dir.join("campaign.log");
     crate::run::log::to_file(&log_path)
         .map_err(|e| anyhow!("{}: cannot open the campaign's log: {e}", log_path.display()))?;
@@ -124,11 +126,10 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
     };
     let manifest_path = store.manifest_path();
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
-    let reports = crate::run::with_threads(threads, || {
+    let ran = crate::run::with_threads(threads, || {
         crate::run::pool::run_jobs(store, plan, &pending, campaign_path, deadline_s, output)
     })?;
-    manifest.finished_unix_s = Some(unix_now());
-    write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
+    let reports = ran.reports;
     let status = store.status(plan);
     let failed_now = reports.iter().filter(|r| r.status == JobStatus::Failed).count();
     crate::run::log::line(&format!(
@@ -152,6 +153,18 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
             plan.campaign, status.pending
         ));
     }
+    if let Some(why) = ran.write_error {
+        anyhow::bail!(
+            "{}: a job could not be committed, so no further job started: {why}. The {} committed jobs are kept; \
+             {} are left to run: free space or mend the permissions, then `heterosph resume {}`",
+            plan.campaign,
+            status.done + status.failed,
+            status.pending,
+            store.dir.display()
+        );
+    }
+    manifest.finished_unix_s = Some(unix_now());
+    write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     Ok(outcome(&status))
 }
 

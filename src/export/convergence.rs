@@ -276,14 +276,16 @@ pub fn write_convergence(dir: &Path, markdown: &Path, picture: &Path, picture_li
         if let Some(parent) = picture.parent() {
             std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
         }
-        plot::log_log_chart(
-            picture,
-            PLOT_SIZE,
-            "Speed against error: residual velocity",
-            ("wall time (s)", "|V_r - V_r of the finest run| (%)"),
-            &drawn,
-            (100.0 * TARGET_ERROR, "2 %"),
-        )?;
+        crate::campaign::store::write_atomically_with(picture, |tmp| {
+            plot::log_log_chart(
+                tmp,
+                PLOT_SIZE,
+                "Speed against error: residual velocity",
+                ("wall time (s)", "|V_r - V_r of the finest run| (%)"),
+                &drawn,
+                (100.0 * TARGET_ERROR, "2 %"),
+            )
+        })?;
         let _ = write!(
             md,
             "\n![Wall time against the residual velocity's error]({picture_link})\n\n(Log-log; the reference, \

@@ -9,13 +9,14 @@ use polars::prelude::{Column, DataFrame, ParquetCompression, ParquetWriter};
 use std::path::Path;
 
 fn write(path: &Path, mut frame: DataFrame) -> Result<()> {
-    let tmp = path.with_extension("parquet.tmp");
-    let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    ParquetWriter::new(file)
-        .with_compression(ParquetCompression::Zstd(None))
-        .finish(&mut frame)
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    crate::campaign::store::write_atomically_with(path, |tmp| {
+        let file = std::fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        ParquetWriter::new(file)
+            .with_compression(ParquetCompression::Zstd(None))
+            .finish(&mut frame)
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        Ok(())
+    })
 }
 
 fn text(name: &str, values: impl Iterator<Item = String>) -> Column {

@@ -135,11 +135,11 @@ fn face_panels<'a>(fields: &'a JobFields, values: &'a [f64], range: (f64, f64)) 
 }
 
 /// Writes `path` through a temporary PNG beside it, so that a reader never sees a partial picture
-/// (plotters picks the encoder by the extension, so the temporary ends in .png too).
+/// and a failed one leaves nothing.
 fn atomic_png(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let tmp = path.with_extension("tmp.png");
-    draw(&tmp).with_context(|| format!("cannot draw {}", path.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    crate::campaign::store::write_atomically_with(path, |tmp| {
+        draw(tmp).with_context(|| format!("cannot draw {}", path.display()))
+    })
 }
 
 fn file_stem(field: &str) -> String {

@@ -373,13 +373,15 @@ pub fn write_validation(
     if let Some(parent) = picture.parent() {
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
     }
-    plot::xy_chart(
-        picture,
-        PLOT_SIZE,
-        "Residual against striking velocity",
-        ("striking velocity (m/s)", "residual velocity (m/s)"),
-        &drawn,
-    )?;
+    crate::campaign::store::write_atomically_with(picture, |tmp| {
+        plot::xy_chart(
+            tmp,
+            PLOT_SIZE,
+            "Residual against striking velocity",
+            ("striking velocity (m/s)", "residual velocity (m/s)"),
+            &drawn,
+        )
+    })?;
     let _ = write!(md, "\n![Residual against striking velocity]({picture_link})\n\n{END}");
 
     super::markdown::write_section(markdown, BEGIN, END, &md)

@@ -76,9 +76,17 @@ fn simulate(
     Ok((summary, metrics, frame_error))
 }
 
+/// What a pool of jobs did: a report per job that ended, and the first failure to write the store,
+/// after which no job started.
+pub struct Ran {
+    pub reports: Vec<JobReport>,
+    pub write_error: Option<String>,
+}
+
 /// Runs `pending` (in plan order as far as the pool allows), committing each as it ends. A job that
 /// passes `deadline_s` of wall time fails with that reason; once a signal arrives no job starts and
-/// the running ones stop uncommitted (they stay pending for `resume`).
+/// the running ones stop uncommitted (they stay pending for `resume`). Once a commit fails (a full
+/// disk, a store made read-only) no job starts either: the running ones end and try to commit.
 pub fn run_jobs(
     store: &Store,
     plan: &Plan,
@@ -86,7 +94,8 @@ pub fn run_jobs(
     campaign_path: &Path,
     deadline_s: Option<f64>,
     output: &Output,
-) -> Vec<JobReport> {
+) -> Ran {
+    let write_error = std::sync::OnceLock::<String>::new();
     let progress = super::progress::Progress::new(pending.len());
     let finished = AtomicUsize::new(0);
     let total = pending.len();
@@ -95,7 +104,7 @@ pub fn run_jobs(
         .par_iter()
         .flat_map_iter(|group| {
             let job = group[0];
-            if interrupt::requested() {
+            if interrupt::requested() || write_error.get().is_some() {
                 return Vec::new();
             }
             let started = Instant::now();
@@ -175,7 +184,10 @@ pub fn run_jobs(
                     .and_then(|json| store.commit(job, &files, &json).map_err(|e| format!("{e:#}")));
                 let (status, reason) = match committed {
                     Ok(()) => (status, reason),
-                    Err(why) => (JobStatus::Failed, Some(format!("not committed: {why}"))),
+                    Err(why) => {
+                        write_error.get_or_init(|| why.clone());
+                        (JobStatus::Failed, Some(format!("not committed: {why}")))
+                    }
                 };
                 let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
                 // Only what was computed: a failed job prints no velocity.
@@ -210,7 +222,7 @@ pub fn run_jobs(
         .collect();
     progress.finish();
     reports.sort_by_key(|r| r.index);
-    reports
+    Ran { reports, write_error: write_error.into_inner() }
 }
 
 /// The pending jobs grouped by physics key, in plan order: the first of a group runs and the others

@@ -489,3 +489,94 @@ fn the_exit_code_table_is_the_one_help_prints_and_readme_quotes() {
     let readme = std::fs::read_to_string(repo_path("README.md")).unwrap();
     assert!(readme.contains(table), "README.md does not quote the exit-code table");
 }
+
+/// Runs `script` as root of its own user and mount namespaces (`unshare -rm`), where it may mount a
+/// small tmpfs that vanishes with it; what it prints comes back. `BIN` is heterosph, `DIR` `dir`.
+fn in_own_mounts(dir: &Path, script: &str) -> String {
+    let output = Command::new("unshare")
+        .args(["-rm", "sh", "-c", script])
+        .env("BIN", env!("CARGO_BIN_EXE_heterosph"))
+        .env("DIR", dir)
+        .output()
+        .expect("unshare (util-linux) runs the store's full-disk tests in a mount namespace");
+    let stdout = String::from_utf8_lossy(&output.stdout).to_string();
+    assert!(
+        stdout.contains("mounted"),
+        "cannot mount a tmpfs in a namespace: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    stdout + &String::from_utf8_lossy(&output.stderr)
+}
+
+/// The lines after `marker` up to the next line starting with "==".
+fn section<'a>(text: &'a str, marker: &str) -> Vec<&'a str> {
+    text.lines().skip_while(|l| *l != marker).skip(1).take_while(|l| !l.starts_with("==")).collect()
+}
+
+/// A disk that fills mid-campaign: the first failed commit stops new jobs, the committed ones stay,
+/// nothing half-written stays (no temporary file, no job file without its result.json), the exit
+/// code is 2 with the path and the cause, and once there is space `resume` finishes the rest.
+#[test]
+fn a_full_disk_stops_new_jobs_and_leaves_nothing_half_written() {
+    let dir = temp_dir("full-disk");
+    let path = quick_campaign(&dir, "full", "");
+    std::fs::create_dir_all(dir.join("mnt")).unwrap();
+    // A job commits about 180 kB (result.json with its damage field, history.csv): 500 kB holds the
+    // plan and two jobs, not all six.
+    let script = format!(
+        "mount -t tmpfs -o size=500k tmpfs \"$DIR/mnt\" && echo mounted\n\
+         \"$BIN\" submit --threads 1 --out \"$DIR/mnt/out\" {campaign:?} 2>\"$DIR/submit.err\"; echo \"== submit $?\"\n\
+         cat \"$DIR/submit.err\"\n\
+         echo '== files'; find \"$DIR/mnt/out/jobs\" -type f | sort\n\
+         echo '== status'; \"$BIN\" status \"$DIR/mnt/out\"\n\
+         mount -o remount,size=4m \"$DIR/mnt\"\n\
+         \"$BIN\" resume --threads 2 \"$DIR/mnt/out\" 2>/dev/null; echo \"== resume $?\"\n\
+         echo '== after'; find \"$DIR/mnt/out/jobs\" -type f | sort\n",
+        campaign = path.display().to_string()
+    );
+    let text = in_own_mounts(&dir, &script);
+    assert!(text.contains("== submit 2"), "a failed write is an error (2):\n{text}");
+    let submit = section(&text, "== submit 2").join("\n");
+    assert!(
+        submit.contains("No space left on device") && submit.contains("no further job started"),
+        "the message names the cause:\n{submit}"
+    );
+    let files = section(&text, "== files");
+    assert!(files.iter().all(|f| !f.contains(".tmp")), "a temporary file stayed: {files:?}");
+    let results = files.iter().filter(|f| f.ends_with("/result.json")).count();
+    for f in files.iter().filter(|f| f.ends_with("/history.csv")) {
+        let job = f.trim_end_matches("history.csv");
+        assert!(files.iter().any(|g| *g == format!("{job}result.json")), "{f} without its result.json");
+    }
+    // One thread: the jobs that ran are the committed ones and the one whose commit failed.
+    let started = submit.lines().filter(|l| l.contains("] job ")).count();
+    assert!((1..6).contains(&results) && started == results + 1, "{results} committed, {started} ran:\n{submit}");
+    let status = section(&text, "== status").join("\n");
+    assert!(status.contains(&format!("done {results}  failed 0  pending {}", 6 - results)), "{status}");
+    assert!(text.contains("== resume 0"), "resume with space finishes:\n{text}");
+    let after = section(&text, "== after");
+    assert_eq!(after.iter().filter(|f| f.ends_with("/result.json")).count(), 6, "{after:?}");
+    assert!(after.iter().all(|f| !f.contains(".tmp")), "{after:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A jobs/ directory that cannot be written is found before any job runs (it ran every job in full,
+/// then failed each commit).
+#[test]
+fn an_unwritable_store_runs_no_job() {
+    let dir = temp_dir("read-only");
+    let path = quick_campaign(&dir, "readonly", "");
+    std::fs::create_dir_all(dir.join("mnt")).unwrap();
+    let script = format!(
+        "mount -t tmpfs -o size=4m tmpfs \"$DIR/mnt\" && echo mounted\n\
+         mkdir -p \"$DIR/mnt/out/jobs\" && mount --bind \"$DIR/mnt/out/jobs\" \"$DIR/mnt/out/jobs\" \
+         && mount -o remount,bind,ro \"$DIR/mnt/out/jobs\"\n\
+         \"$BIN\" submit --threads 1 --out \"$DIR/mnt/out\" {campaign:?}; echo \"== submit $?\"\n",
+        campaign = path.display().to_string()
+    );
+    let text = in_own_mounts(&dir, &script);
+    assert!(text.contains("== submit 2"), "{text}");
+    assert!(text.contains("the results store is not writable") && text.contains("Read-only file system"), "{text}");
+    assert!(!text.contains("] job "), "a job ran: {text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
