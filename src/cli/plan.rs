@@ -2,6 +2,7 @@
 
 use super::Outcome;
 use crate::campaign::{Campaign, plan};
+use crate::run::memory;
 use anyhow::{Result, anyhow};
 use std::io::Write;
 use std::path::PathBuf;
@@ -15,18 +16,39 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Outcome> {
     let campaign = Campaign::load(&args.campaign)?;
     let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
+    let mut estimates = Vec::with_capacity(plan.jobs.len());
+    for job in &plan.jobs {
+        let scene = crate::run::pool::job_scene(job, &args.campaign).map_err(|e| anyhow!("job {}: {e}", job.id))?;
+        estimates.push(memory::estimate(&scene));
+    }
+    let budget = memory::budget(None);
     let mut out = std::io::stdout().lock();
     let mut print = || -> std::io::Result<()> {
         writeln!(out, "{}: {}", campaign.name, plan.description)?;
         writeln!(out, "plan hash {}", plan.hash)?;
-        for job in &plan.jobs {
+        if let Some(largest) = estimates.iter().max_by(|a, b| a.bytes.total_cmp(&b.bytes)) {
+            let fits = match &budget {
+                Some(b) if largest.bytes > b.bytes => {
+                    format!("more than the {} that {} allows: submit refuses it", memory::human(b.bytes), b.source)
+                }
+                Some(b) => format!("{} allows {}", b.source, memory::human(b.bytes)),
+                None => "the machine's memory is not known".into(),
+            };
+            writeln!(out, "memory: the largest job needs {largest}; {fits}")?;
+        }
+        for (job, estimate) in plan.jobs.iter().zip(&estimates) {
             let mut cell: Vec<String> = job.cell.iter().map(|(k, v)| format!("{k}={v}")).collect();
             if let Some(point) = job.sample_point {
                 cell.push(format!("point {point}"));
                 cell.extend(job.sample.iter().map(|(k, v)| format!("{k}={v}")));
             }
             let (index, id, field, replicate, seed) = (job.index, &job.id, &job.field, job.replicate, job.seed);
-            writeln!(out, "{index:>5} {id} {field} replicate {replicate} seed {seed:016x} {}", cell.join(" "))?;
+            let mem = memory::human(estimate.bytes);
+            writeln!(
+                out,
+                "{index:>5} {id} {field} replicate {replicate} seed {seed:016x} mem {mem} {}",
+                cell.join(" ")
+            )?;
         }
         Ok(())
     };

@@ -21,6 +21,9 @@ pub struct Args {
     /// Wall-clock limit per job (s).
     #[arg(long)]
     job_deadline_s: Option<f64>,
+    /// The memory a job may use (16G, 512M, bytes; default the machine's), as for submit.
+    #[arg(long, value_name = "SIZE", value_parser = crate::run::memory::parse_size)]
+    memory: Option<u64>,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -62,7 +65,12 @@ pub fn run(args: Args) -> Result<Outcome> {
         None => Output::of_campaign_text(&copy_text, &copy)?,
     };
     output.check(&plan).map_err(|e| anyhow::anyhow!("{}: {e}", campaign_path.display()))?;
-    let run = Run { campaign_path: &campaign_path, threads: args.threads, deadline_s: args.job_deadline_s };
+    let run = Run {
+        campaign_path: &campaign_path,
+        threads: args.threads,
+        deadline_s: args.job_deadline_s,
+        memory: args.memory,
+    };
     super::submit::run_pending(&store, &plan, &run, &output, args.retry_failed)
 }
 

@@ -24,6 +24,10 @@ pub struct Args {
     /// projectile.pvd, written while the run goes.
     #[arg(long, value_name = "N")]
     vtk_every: Option<u64>,
+    /// The memory the run may use (16G, 512M, bytes; default the machine's): a scene estimated above
+    /// it is refused before the setup.
+    #[arg(long, value_name = "SIZE", value_parser = crate::run::memory::parse_size)]
+    memory: Option<u64>,
 }
 
 /// The record of one run: what was run, with what, and how it ended.
@@ -49,6 +53,13 @@ pub fn run(args: Args) -> Result<Outcome> {
         anyhow::bail!("--vtk-every 0: must be at least 1 (steps between frames)");
     }
     let scene = Scene::load(&args.scene)?;
+    let budget = crate::run::memory::budget(args.memory);
+    crate::run::memory::check(
+        &args.scene.display().to_string(),
+        &crate::run::memory::estimate(&scene),
+        budget.as_ref(),
+    )
+    .map_err(|e| anyhow::anyhow!(e))?;
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create output directory {}", out.display()))?;
     let setup = scene.setup();

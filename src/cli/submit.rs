@@ -26,6 +26,10 @@ pub struct Args {
     /// but no lock, so any number of them can run at once (e.g. as a Slurm job array).
     #[arg(long, value_name = "I/N")]
     shard: Option<Shard>,
+    /// The memory a job may use (16G, 512M, bytes; default the machine's, or its Slurm allocation's):
+    /// a job estimated above it is refused before any runs.
+    #[arg(long, value_name = "SIZE", value_parser = crate::run::memory::parse_size)]
+    memory: Option<u64>,
 }
 
 /// Provenance of a submit or resume (DESIGN.md "Results layout").
@@ -64,21 +68,28 @@ pub fn run(args: Args) -> Result<Outcome> {
     let store = Store::open(&dir, args.shard)?;
     campaign.output.check(&plan).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     store.record_plan(&campaign.text, &plan)?;
-    let run = Run { campaign_path: &args.campaign, threads: args.threads, deadline_s: args.job_deadline_s };
+    let run = Run {
+        campaign_path: &args.campaign,
+        threads: args.threads,
+        deadline_s: args.job_deadline_s,
+        memory: args.memory,
+    };
     run_pending(&store, &plan, &run, &campaign.output, false)
 }
 
-/// How the jobs run: the campaign file they came from, the thread budget and the per-job deadline (s).
+/// How the jobs run: the campaign file they came from, the thread budget, the per-job deadline (s)
+/// and the memory a job may use (bytes; `None`: the machine's).
 pub struct Run<'a> {
     pub campaign_path: &'a Path,
     pub threads: Option<usize>,
     pub deadline_s: Option<f64>,
+    pub memory: Option<u64>,
 }
 
 /// Runs the jobs of `plan` without a committed result (and the failed ones with `retry_failed`);
 /// the jobs that `output` names write ParaView frames.
 pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry_failed: bool) -> Result<Outcome> {
-    let Run { campaign_path, threads, deadline_s } = *run;
+    let Run { campaign_path, threads, deadline_s, memory } = *run;
     if deadline_s.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
         anyhow::bail!("--job-deadline-s {}: must be positive", deadline_s.unwrap_or(0.0));
     }
@@ -93,6 +104,7 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
             Some(h) => retry_failed && h.status == JobStatus::Failed,
         })
         .collect();
+    check_memory(&pending, campaign_path, memory, threads)?;
     let scope = store.shard.map_or(String::new(), |s| format!(" (shard {s}: {} of them)", jobs.len()));
     let first_line =
         format!("{}: {}{scope}; {} to run in {}", plan.campaign, plan.description, pending.len(), store.dir.display());
@@ -166,6 +178,47 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
     manifest.finished_unix_s = Some(unix_now());
     write_atomically(&manifest_path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
     Ok(outcome(&status))
+}
+
+/// Refuses the campaign, naming the jobs, if a pending job's memory estimate exceeds the budget;
+/// warns if as many jobs at once as there are threads could exceed it together.
+fn check_memory(
+    pending: &[&crate::campaign::Job],
+    campaign_path: &Path,
+    memory: Option<u64>,
+    threads: Option<usize>,
+) -> Result<()> {
+    use crate::run::memory;
+    let budget = memory::budget(memory);
+    let mut refused = Vec::new();
+    let mut largest = 0.0f64;
+    for job in pending {
+        let scene = crate::run::pool::job_scene(job, campaign_path).map_err(|e| anyhow!("job {}: {e}", job.id))?;
+        let estimate = memory::estimate(&scene);
+        largest = largest.max(estimate.bytes);
+        if let Err(why) = memory::check(&format!("job {} #{}", job.id, job.index), &estimate, budget.as_ref()) {
+            refused.push(why);
+        }
+    }
+    if let Some(first) = refused.first() {
+        anyhow::bail!(
+            "{}: {} of {} jobs cannot fit in memory, so none runs. {first}",
+            campaign_path.display(),
+            refused.len(),
+            pending.len()
+        );
+    }
+    let at_once =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).min(pending.len());
+    if let Some(b) = budget.filter(|b| at_once > 1 && at_once as f64 * largest > b.bytes) {
+        crate::run::log::line(&format!(
+            "warning: {at_once} jobs at once may need {} together, more than the {} that {} allows; use fewer --threads",
+            memory::human(at_once as f64 * largest),
+            memory::human(b.bytes),
+            b.source
+        ));
+    }
+    Ok(())
 }
 
 fn outcome(status: &crate::campaign::store::Status) -> Outcome {

@@ -5,6 +5,7 @@
 pub mod frames;
 pub mod interrupt;
 pub mod log;
+pub mod memory;
 pub mod pool;
 pub mod progress;
 

@@ -62,8 +62,7 @@ fn simulate(
     deadline: Option<f64>,
     frames: Option<(u64, &Path)>,
 ) -> Result<Run, String> {
-    let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
-    let scene = Scene::parse(&text, campaign_path).map_err(|e| e.to_string())?;
+    let scene = job_scene(job, campaign_path)?;
     let mut sim = Simulation::new(scene.setup()).map_err(|e| e.to_string())?;
     let deadline = deadline.map(|s| Instant::now() + std::time::Duration::from_secs_f64(s));
     let mut writer = frames.map(|(every, dir)| super::frames::FrameWriter::new(&scene, every, dir));
@@ -74,6 +73,12 @@ fn simulate(
     let metrics = metrics::evaluate(&scene, &sim, &summary);
     let frame_error = writer.and_then(|w| w.and_then(|w| w.finish(&sim)).err()).map(|e| format!("{e:#}"));
     Ok((summary, metrics, frame_error))
+}
+
+/// A job's resolved scene, validated (errors name the campaign file).
+pub fn job_scene(job: &Job, campaign_path: &Path) -> Result<Scene, String> {
+    let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
+    Scene::parse(&text, campaign_path).map_err(|e| e.to_string())
 }
 
 /// What a pool of jobs did: a report per job that ended, and the first failure to write the store,

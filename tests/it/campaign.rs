@@ -580,3 +580,43 @@ fn an_unwritable_store_runs_no_job() {
     assert!(!text.contains("] job "), "a job ran: {text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A job that cannot fit the memory budget is refused before anything runs or is written, naming the
+/// job, its estimate and the budget; `plan` prints every job's estimate.
+#[test]
+fn a_job_beyond_the_memory_budget_is_refused_before_any_runs() {
+    let dir = temp_dir("memory");
+    // The quick campaign's jobs: 10,125 particles of 56 partners, about 56 MB each (the fit of
+    // src/run/memory.rs); a budget of 20 MB holds none of them, 200 MB all.
+    let path = quick_campaign(&dir, "memory", "");
+    let plan = heterosph().arg("plan").arg(&path).output().unwrap();
+    let text = String::from_utf8_lossy(&plan.stdout);
+    assert!(text.contains("memory: the largest job needs about 56.2 MB (10125 particles, 567000 pairs)"), "{text}");
+    assert_eq!(text.lines().filter(|l| l.contains(" mem 56.2 MB ")).count(), 6, "{text}");
+    let out = dir.join("out");
+    let refused = heterosph().args(["submit", "--memory", "20M", "--out"]).arg(&out).arg(&path).output().unwrap();
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("6 of 6 jobs cannot fit in memory, so none runs")
+            && stderr.contains("needs about 56.2 MB")
+            && stderr.contains("more than the 21.0 MB that --memory allows"),
+        "{stderr}"
+    );
+    assert!(!out.join("jobs").read_dir().unwrap().any(|_| true), "a job directory was written");
+    let scene = repo_path("campaigns/scenes/paper-target.toml");
+    let one =
+        heterosph().args(["simulate", "--memory", "100M", "--out"]).arg(dir.join("one")).arg(&scene).output().unwrap();
+    let stderr = String::from_utf8_lossy(&one.stderr);
+    assert_eq!(one.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("needs about 450 MB (81000 particles, 4536000 pairs)"), "{stderr}");
+    assert!(!dir.join("one").exists(), "simulate wrote before refusing");
+    let fits = heterosph()
+        .args(["submit", "--memory", "200M", "--threads", "2", "--out"])
+        .arg(&out)
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(fits.status.code(), Some(0), "{}", String::from_utf8_lossy(&fits.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
