@@ -39,6 +39,11 @@ pub struct Plan {
     pub jobs: Vec<Job>,
 }
 
+/// A grid or zip value as text: a string without its quotes, anything else as TOML writes it.
+pub fn cell_text(value: &toml::Value) -> String {
+    value.as_str().map_or_else(|| value.to_string(), str::to_string)
+}
+
 /// The simulation a job stands for: its resolved scene, without the seed where the field draws no
 /// random numbers (homogeneous). Jobs with equal physics keys give bit-identical results (the solver is
 /// deterministic), so a campaign runs one of them and commits its result for the others: the

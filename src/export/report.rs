@@ -29,14 +29,22 @@ pub struct Picture {
     pub caption: String,
 }
 
-/// The field types of the rows in plan order, each with its ok rows.
-fn by_field(rows: &[Row]) -> Vec<(String, Vec<&Row>)> {
+/// A job's grid and zip values, `key=value` (empty without a grid beyond the field types).
+pub fn point_label(row: &Row) -> String {
+    row.cell.iter().map(|(k, v)| format!("{k}={}", summary::cell_text(v))).collect::<Vec<_>>().join(" ")
+}
+
+/// The groups the statistics make, field type x grid or zip point, in plan order, each with its ok
+/// rows: "random" alone, or "random, projectile.speed_m_s=434.0" where the grid has more keys.
+fn by_group(rows: &[Row]) -> Vec<(String, Vec<&Row>)> {
     let mut out: Vec<(String, Vec<&Row>)> = Vec::new();
     for r in rows {
-        let k = match out.iter().position(|(f, _)| *f == r.field) {
+        let point = point_label(r);
+        let name = if point.is_empty() { r.field.clone() } else { format!("{}, {point}", r.field) };
+        let k = match out.iter().position(|(g, _)| *g == name) {
             Some(k) => k,
             None => {
-                out.push((r.field.clone(), Vec::new()));
+                out.push((name, Vec::new()));
                 out.len() - 1
             }
         };
@@ -150,7 +158,7 @@ fn file_stem(field: &str) -> String {
 pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
     let plan = read_plan(dir)?;
     let rows = summary::rows(dir, &plan);
-    let groups = by_field(&rows);
+    let groups = by_group(&rows);
     if groups.is_empty() {
         bail!(
             "{}: no job has a committed ok result yet ({} of {} committed)",
@@ -167,7 +175,7 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
         file: "velocity.png".into(),
         size: VELOCITY_SIZE,
         title: "Projectile velocity against time".into(),
-        caption: "Projectile speed along its axis (m/s) against time (µs), one panel per field type: every job as a \
+        caption: "Projectile speed along its axis (m/s) against time (µs), one panel per field type and grid point: every job as a \
                   thin grey line, the ensemble mean bold and the 5-95 % band shaded (quantiles over the jobs at \
                   each sample time; a job that stopped early, once the projectile had left, holds its last speed)."
             .into(),
@@ -191,7 +199,7 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
     let residual = Picture {
         file: "residual_velocity.png".into(),
         size: RESIDUAL_SIZE,
-        title: "Residual velocity per field type".into(),
+        title: "Residual velocity per field type and grid point".into(),
         caption: "Distribution of the residual velocity V_r (m/s; 0 when the projectile did not perforate): \
                   histogram over ten equal bins shared by the panels, each job marked below the axis."
             .into(),
@@ -206,8 +214,8 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
     let boxes = Picture {
         file: "symmetry_damage_boxplots.png".into(),
         size: BOX_SIZE,
-        title: "Crack asymmetry and damaged fraction per field type".into(),
-        caption: "Box plots per field type: the D4 asymmetry index A of the damage field (dimensionless, 0 for a \
+        title: "Crack asymmetry and damaged fraction per field type and grid point".into(),
+        caption: "Box plots per field type and grid point: the D4 asymmetry index A of the damage field (dimensionless, 0 for a \
                   perfectly symmetric pattern) and the damaged volume fraction (D >= 0.9 or deleted). Box: \
                   quartiles; bar: median; whiskers: smallest and largest job; dots: the jobs."
             .into(),
@@ -222,7 +230,7 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
     atomic_png(&out.join(&boxes.file), |p| plot::box_panels(p, boxes.size, &boxes.title, &panels))?;
     pictures.push(boxes);
 
-    for (field, ok) in &groups {
+    for (group, ok) in &groups {
         // Least damaged, median and most damaged job by damaged fraction (ties by plan order).
         let mut ranked = ok.clone();
         ranked.sort_by(|a, b| {
@@ -247,11 +255,11 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
             })
             .collect();
         let damage = Picture {
-            file: format!("damage_{}.png", file_stem(field)),
+            file: format!("damage_{}.png", file_stem(group)),
             size: DAMAGE_SIZE,
-            title: format!("Damage D, {field}: least damaged, median and most damaged job"),
+            title: format!("Damage D, {group}: least damaged, median and most damaged job"),
             caption: format!(
-                "Damage D (0 intact, 1 cracked) of the {field} jobs with the smallest, median and largest damaged \
+                "Damage D (0 intact, 1 cracked) of the {group} jobs with the smallest, median and largest damaged \
                  fraction (of {} ok jobs; with fewer than three, rows repeat): the front (struck) face, the \
                  mid-depth section and the rear face, x and y in mm as seen from the front.",
                 ok.len()
@@ -267,11 +275,11 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
         let median = &fields[1];
         let range = plot::range(median.mass_factor.iter().copied(), 0.05);
         let mass = Picture {
-            file: format!("mass_factor_{}.png", file_stem(field)),
+            file: format!("mass_factor_{}.png", file_stem(group)),
             size: MASS_FACTOR_SIZE,
-            title: format!("Mass factor, {field} (median job #{})", chosen[1].1.index),
+            title: format!("Mass factor, {group} (median job #{})", chosen[1].1.index),
             caption: format!(
-                "Mass factor m_i / (rho dx^3) of the {field} field of the median job #{} (seed {}), colour scale \
+                "Mass factor m_i / (rho dx^3) of the median job #{} of {group} (seed {}), colour scale \
                  {:.3} to {:.3}: front face, mid-depth section and rear face, x and y in mm.",
                 chosen[1].1.index, chosen[1].1.seed_hex, range.0, range.1
             ),
@@ -339,15 +347,16 @@ fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usi
             p(s.ks_p)
         );
     }
-    md += "\n## Jobs\n\n| # | job id | field | replicate | seed | status | outcome | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md += "\n## Jobs\n\n| # | job id | field | point | replicate | seed | status | outcome | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.index,
             r.id,
             r.field,
+            point_label(r),
             r.replicate,
             r.seed_hex,
             r.status,

@@ -139,10 +139,7 @@ fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_string() }
 }
 
-/// A grid or zip value as a table cell: a string without its quotes, anything else as TOML writes it.
-pub fn cell_text(value: &toml::Value) -> String {
-    value.as_str().map_or_else(|| value.to_string(), str::to_string)
-}
+pub use crate::campaign::plan::cell_text;
 
 /// summary.csv: one row per job; a failed job's metrics are NaN.
 pub fn summary_csv(rows: &[Row]) -> String {

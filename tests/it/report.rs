@@ -84,3 +84,38 @@ fn report_draws_every_picture_of_a_tiny_campaign() {
     assert!(String::from_utf8_lossy(&refused.stderr).contains(&empty.join("plan.json").display().to_string()));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The report groups as the statistics do, field type x grid point: two striking speeds are two
+/// groups with their own pictures and rows, never one band over both.
+#[test]
+fn report_draws_each_grid_point_apart() {
+    let dir = std::env::temp_dir().join(format!("heterosph-report-grid-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("speeds.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"speeds\"\nmaster_seed = 11\nreplicates = 1\nscene = {:?}\n[set]\n\"block.spacing_m\" = 0.01\n\
+             \"numerics.end_time_s\" = 2e-5\n[grid]\nfield = [\"homogeneous\"]\n\"projectile.speed_m_s\" = [300.0, 700.0]\n",
+            repo_path("campaigns/scenes/paper-target.toml").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    // The progress lines name the point too.
+    let log = String::from_utf8_lossy(&run.stderr);
+    assert!(log.contains("(homogeneous, projectile.speed_m_s=300.0, replicate 0)"), "{log}");
+    let made = heterosph().arg("report").arg(&out).output().unwrap();
+    assert_eq!(made.status.code(), Some(0), "{}", String::from_utf8_lossy(&made.stderr));
+    let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+    for speed in ["300-0", "700-0"] {
+        let file = format!("damage_homogeneous--projectile-speed-m-s-{speed}.png");
+        assert!(out.join("report").join(&file).exists() && md.contains(&format!("]({file})")), "{file}: {md}");
+    }
+    assert!(!out.join("report/damage_homogeneous.png").exists(), "one picture for both speeds");
+    assert!(md.contains("| homogeneous | projectile.speed_m_s=300.0 | 0 |"), "the job table's point: {md}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
