@@ -57,17 +57,28 @@ pub fn run(args: Args) -> Result<Outcome> {
     let range =
         (field.selected_moments.min.min(field.renormalisation), field.selected_moments.max.max(field.renormalisation));
     let picture = out.join(format!("{stem}-mass-factor.png"));
-    crate::export::field_map::write_field_maps(&picture, &scene.lattice, &field.factor, range)
-        .with_context(|| format!("cannot write {}", picture.display()))?;
+    let name = crate::scene::file_name(&spec.field);
+    let title = format!("Mass factor, {} field {name}, seed {}", scene.name, spec.seed);
+    crate::export::field_map::write_field_maps(
+        &picture,
+        &scene.lattice,
+        &field.factor,
+        range,
+        &title,
+        "mass factor m / (rho dx^3) (1)",
+    )
+    .with_context(|| format!("cannot write {}", picture.display()))?;
     if field.grains.is_some() {
         let phases: Vec<f64> = field.phase.iter().map(|&p| p as f64 / 2.0).collect();
         let picture = out.join(format!("{stem}-phases.png"));
-        crate::export::field_map::write_field_maps(&picture, &scene.lattice, &phases, (0.0, 1.0))
+        let title =
+            format!("Phases, {} field {name}, seed {}: paste 0, transition layer 0.5, grain 1", scene.name, spec.seed);
+        crate::export::field_map::write_field_maps(&picture, &scene.lattice, &phases, (0.0, 1.0), &title, "phase (1)")
             .with_context(|| format!("cannot write {}", picture.display()))?;
     }
     let report = FieldReport { scene: &scene.name, spec: &spec, field: &field, picture_range: range };
     let json = out.join(format!("{stem}.json"));
-    std::fs::write(&json, serde_json::to_string_pretty(&report)?)
+    crate::campaign::store::write_atomically(&json, serde_json::to_string_pretty(&report)?.as_bytes())
         .with_context(|| format!("cannot write {}", json.display()))?;
     eprintln!(
         "{}: {} seed {}: {:.1} % of the particles selected, factors {:.4}..{:.4} (mean {:.4}); wrote {} and {}",

@@ -93,8 +93,16 @@ pub fn run(args: Args) -> Result<Outcome> {
         metrics: &metrics,
     };
     let picture = out.join("damage.png");
-    crate::export::field_map::write_field_maps(&picture, &scene.lattice, &metrics.damage_field, (0.0, 1.0))
-        .with_context(|| format!("cannot write {}", picture.display()))?;
+    let title = format!("Damage D of {} at t = {:.0} us", scene.name, 1e6 * summary.simulated_time_s);
+    crate::export::field_map::write_field_maps(
+        &picture,
+        &scene.lattice,
+        &metrics.damage_field,
+        (0.0, 1.0),
+        &title,
+        "damage D (1)",
+    )
+    .with_context(|| format!("cannot write {}", picture.display()))?;
     write_atomically(&out.join("history.csv"), crate::export::history::history_csv(&summary).as_bytes())?;
     let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
     write_atomically(&out.join("result.json"), json.as_bytes())?;

@@ -51,6 +51,25 @@ fn drawing<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> an
     anyhow!("drawing failed: {e}")
 }
 
+/// A tick label with as many decimals as an axis spanning `span` needs to tell its ticks apart
+/// (about five of them): "0.0075", "484.0", "12", never "7.500e-3".
+pub fn tick(v: f64, span: f64) -> String {
+    let decimals =
+        if span > 0.0 && span.is_finite() { (1.0 - span.log10().floor()).clamp(0.0, 8.0) as usize } else { 2 };
+    let text = format!("{v:.decimals$}");
+    // "-0.00" is a zero.
+    if text.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
+/// "1 job", "5 jobs".
+fn jobs(n: usize) -> String {
+    if n == 1 { "1 job".into() } else { format!("{n} jobs") }
+}
+
 /// (low, high) of finite values, widened to `pad` either side when they are all equal.
 pub fn range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) = values
@@ -91,7 +110,7 @@ pub fn curve_panels(
     for (k, (group, area)) in groups.iter().zip(body.split_evenly((1, groups.len().max(1)))).enumerate() {
         let colour = series_colour(k);
         let mut chart = ChartBuilder::on(&area)
-            .caption(format!("{} ({} jobs)", group.name, group.curves.len()), ("sans-serif", 18))
+            .caption(format!("{} ({})", group.name, jobs(group.curves.len())), ("sans-serif", 18))
             .margin(10)
             .x_label_area_size(45)
             .y_label_area_size(70)
@@ -99,9 +118,11 @@ pub fn curve_panels(
             .map_err(drawing)?;
         chart
             .configure_mesh()
+            .light_line_style(TRANSPARENT)
             .x_desc(axes.0)
             .y_desc(axes.1)
             .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| tick(*v, y1 - y0))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(drawing)?;
@@ -167,7 +188,7 @@ pub fn histogram_panels(
     for (k, ((name, values), area)) in groups.iter().zip(body.split_evenly((1, groups.len().max(1)))).enumerate() {
         let colour = series_colour(k);
         let mut chart = ChartBuilder::on(&area)
-            .caption(format!("{name} ({} jobs)", values.len()), ("sans-serif", 18))
+            .caption(format!("{name} ({})", jobs(values.len())), ("sans-serif", 18))
             .margin(10)
             .x_label_area_size(45)
             .y_label_area_size(50)
@@ -175,9 +196,11 @@ pub fn histogram_panels(
             .map_err(drawing)?;
         chart
             .configure_mesh()
+            .light_line_style(TRANSPARENT)
             .x_desc(x_desc)
             .y_desc("jobs")
             .x_labels(5)
+            .x_label_formatter(&|v| tick(*v, hi - lo))
             .y_label_formatter(&|v| if *v >= 0.0 && v.fract() == 0.0 { format!("{v:.0}") } else { String::new() })
             .label_style(("sans-serif", 14))
             .draw()
@@ -224,11 +247,12 @@ pub fn box_panels(path: &Path, size: (u32, u32), title: &str, panels: &[(&str, V
         chart
             .configure_mesh()
             .disable_x_mesh()
+            .light_line_style(TRANSPARENT)
             .x_labels(2 * groups.len() + 1)
             .x_label_formatter(&label)
-            .x_desc("field type")
+            .x_desc("field type and grid point")
             .y_desc(*y_desc)
-            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .y_label_formatter(&|v| tick(*v, hi - lo))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(drawing)?;
@@ -289,7 +313,27 @@ pub fn map_rows(
     let (top, body) = root.split_vertically(40);
     top.titled(title, ("sans-serif", 22)).map_err(drawing)?;
     let (maps, bar_area) = body.split_horizontally(size.0 as i32 - 160);
-    for ((row_title, panels), row_area) in rows.iter().zip(maps.split_evenly((rows.len().max(1), 1))) {
+    // Each row as tall as its panels need at their share of the width (a 450 x 50 mm section is a
+    // strip, a face a square), scaled to the height there is.
+    let (width, height) = maps.dim_in_pixel();
+    let natural: Vec<f64> = rows
+        .iter()
+        .map(|(_, panels)| {
+            let plot_width = width as f64 / panels.len().max(1) as f64 - PANEL_SIDES;
+            let aspect = panels.iter().map(|p| p.counts.1 as f64 / p.counts.0.max(1) as f64).fold(0.0, f64::max);
+            ROW_HEADING + PANEL_TOPS + plot_width * aspect
+        })
+        .collect();
+    let scale = height as f64 / natural.iter().sum::<f64>().max(1.0);
+    let breaks: Vec<i32> = natural
+        .iter()
+        .scan(0.0, |y, h| {
+            *y += h * scale;
+            Some(y.round() as i32)
+        })
+        .take(rows.len().saturating_sub(1))
+        .collect();
+    for ((row_title, panels), row_area) in rows.iter().zip(maps.split_by_breakpoints::<i32, i32, _, _>([], breaks)) {
         let (heading, row_area) = row_area.split_vertically(26);
         heading.draw_text(row_title, &("sans-serif", 17).into_text_style(&heading), (60, 6)).map_err(drawing)?;
         for (panel, area) in panels.iter().zip(row_area.split_evenly((1, panels.len().max(1)))) {
@@ -300,6 +344,12 @@ pub fn map_rows(
     root.present().map_err(drawing)
 }
 
+/// A row's heading and a map panel's caption, margins and axis labels (pixels): what a panel needs
+/// beside its plot.
+const ROW_HEADING: f64 = 26.0;
+const PANEL_TOPS: f64 = 8.0 + 8.0 + 22.0 + 38.0;
+const PANEL_SIDES: f64 = 8.0 + 8.0 + 52.0;
+
 fn map_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &MapPanel) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -307,7 +357,17 @@ where
     let (nx, ny) = panel.counts;
     let (x0, y0) = panel.origin;
     let (x1, y1) = (x0 + nx as f64 * panel.cell, y0 + ny as f64 * panel.cell);
-    let mut chart = ChartBuilder::on(area)
+    // Millimetres the same length on both axes: the plot shrinks to the map's aspect, centred.
+    let (w, h) = area.dim_in_pixel();
+    let (plot_w, plot_h) = ((w as f64 - PANEL_SIDES).max(1.0), (h as f64 - PANEL_TOPS).max(1.0));
+    let aspect = (y1 - y0) / (x1 - x0);
+    let (side, tops) = if plot_h > plot_w * aspect {
+        (0.0, 0.5 * (plot_h - plot_w * aspect))
+    } else {
+        (0.5 * (plot_w - plot_h / aspect), 0.0)
+    };
+    let area = area.margin(tops as i32, tops as i32, side as i32, side as i32);
+    let mut chart = ChartBuilder::on(&area)
         .caption(&panel.caption, ("sans-serif", 15))
         .margin(8)
         .x_label_area_size(38)
@@ -356,10 +416,11 @@ where
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        .set_all_tick_mark_size(6)
         .y_desc(desc)
         .y_labels(6)
-        .y_label_formatter(&|v| if span.abs() >= 0.1 { format!("{v:.2}") } else { format!("{v:.4}") })
-        .label_style(("sans-serif", 12))
+        .y_label_formatter(&|v| tick(*v, span))
+        .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| anyhow!("colour bar: {e}"))?;
     chart
@@ -406,6 +467,7 @@ pub fn xy_chart(path: &Path, size: (u32, u32), title: &str, axes: (&str, &str), 
         .map_err(drawing)?;
     chart
         .configure_mesh()
+        .light_line_style(TRANSPARENT)
         .x_desc(axes.0)
         .y_desc(axes.1)
         .x_label_formatter(&|v| format!("{v:.0}"))

@@ -79,3 +79,23 @@ fn fields_writes_the_mass_factor_maps_and_the_field_numbers() {
     assert!(report["grains"]["grains_placed"].as_u64().unwrap() > 10);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// README's `fields` example runs as written, on the scene it names (it named a scene without a
+/// [heterogeneity] section, which `fields` refuses).
+#[test]
+fn the_readmes_fields_example_runs() {
+    let readme = std::fs::read_to_string(repo_path("README.md")).unwrap();
+    let line = readme.lines().find(|l| l.starts_with("cargo run --release -- fields ")).expect("README shows fields");
+    let args: Vec<&str> =
+        line.trim_start_matches("cargo run --release -- ").split('#').next().unwrap().split_whitespace().collect();
+    let out = std::env::temp_dir().join(format!("heterosph-readme-fields-{}", std::process::id()));
+    let run = heterosph().args(&args).arg("--out").arg(&out).current_dir(repo_path("")).output().unwrap();
+    assert_eq!(run.status.code(), Some(0), "{line}: {}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        std::fs::read_dir(&out)
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().ends_with("mass-factor.png"))
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}
