@@ -40,6 +40,8 @@ pub fn run(args: Args) -> Result<Outcome> {
     // The output settings may change between runs (they are not part of the job key): those of the
     // campaign file if it is still there, else those of the copy.
     let mut output = None;
+    // Whether the campaign file, checked against the plan just below, is the copy's text.
+    let mut same_text = false;
     if let Some(path) = source.filter(|p| p.exists()) {
         let campaign = Campaign::load(&path)?;
         let now = plan::expand(&campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
@@ -59,6 +61,10 @@ pub fn run(args: Args) -> Result<Outcome> {
             );
         }
         output = Some(campaign.output);
+        same_text = campaign.text == copy_text;
+    }
+    if !same_text {
+        check_copy(&copy, &copy_text, &campaign_path, &plan)?;
     }
     let output = match output {
         Some(o) => o,
@@ -72,6 +78,37 @@ pub fn run(args: Args) -> Result<Outcome> {
         memory: args.memory,
     };
     super::submit::run_pending(&store, &plan, &run, &output, args.retry_failed)
+}
+
+/// The directory's campaign.toml is the record of its plan: an edit that changes what it expands to
+/// is refused (it was ignored). Its relative scene paths are those of the campaign file it copies,
+/// so it is expanded from there; where that cannot be done (the scenes moved), resume says so and
+/// goes on from plan.json, which holds every job's resolved scene.
+fn check_copy(copy: &Path, copy_text: &str, campaign_path: &Path, plan: &crate::campaign::Plan) -> Result<()> {
+    let expanded = Campaign::parse(copy_text, campaign_path)
+        .map_err(|e| e.to_string())
+        .and_then(|c| plan::expand(&c).map_err(|e| e.to_string()));
+    match expanded {
+        Ok(now) if now.hash != plan.hash => {
+            let planned: std::collections::BTreeSet<&str> = plan.jobs.iter().map(|j| j.id.as_str()).collect();
+            let differ = now.jobs.iter().filter(|j| !planned.contains(j.id.as_str())).count();
+            bail!(
+                "{}: edited since the plan was written: it now expands to {} ({differ} jobs not in the plan: {}). \
+                 It is the record of this directory's plan: restore it, or submit the edited campaign to a new directory",
+                copy.display(),
+                now.description,
+                plan.description
+            )
+        }
+        Ok(_) => Ok(()),
+        Err(why) => {
+            crate::run::log::line(&format!(
+                "{}: cannot be checked against the plan ({why}); the jobs come from plan.json",
+                copy.display()
+            ));
+            Ok(())
+        }
+    }
 }
 
 /// The campaign file named by the directory's manifest.json, or by a shard's manifest when only shards

@@ -620,3 +620,29 @@ fn a_job_beyond_the_memory_budget_is_refused_before_any_runs() {
     assert_eq!(fits.status.code(), Some(0), "{}", String::from_utf8_lossy(&fits.stderr));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The directory's campaign.toml is the record of its plan: an edit that changes the plan is refused
+/// on resume, naming the file (it was ignored); a comment is not a change.
+#[test]
+fn an_edited_copy_of_the_campaign_is_refused_on_resume() {
+    let dir = temp_dir("edited-copy");
+    let path = quick_campaign(&dir, "edited", "");
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--threads", "2", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let copy = out.join("campaign.toml");
+    let text = std::fs::read_to_string(&copy).unwrap();
+    std::fs::write(&copy, text.replace("replicates = 2", "replicates = 3")).unwrap();
+    let refused = heterosph().arg("resume").arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{}: edited since the plan was written", copy.display()))
+            && stderr.contains("now expands to 3 field x 3 replicates = 9 jobs (3 jobs not in the plan"),
+        "{stderr}"
+    );
+    std::fs::write(&copy, format!("# a note\n{text}")).unwrap();
+    let resumed = heterosph().arg("resume").arg(&out).output().unwrap();
+    assert_eq!(resumed.status.code(), Some(0), "{}", String::from_utf8_lossy(&resumed.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
