@@ -197,6 +197,8 @@ pub fn histogram_panels(
         chart
             .configure_mesh()
             .light_line_style(TRANSPARENT)
+            // Counts are whole: no grid lines at the fractional ticks the axis would draw.
+            .disable_y_mesh()
             .x_desc(x_desc)
             .y_desc("jobs")
             .x_labels(5)

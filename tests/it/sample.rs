@@ -167,7 +167,11 @@ fn sample_points_cross_the_cells_with_stable_ids_in_plan_and_plan_output() {
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("3 field x 8 lhs points x 2 replicates = 48 jobs"), "{stdout}");
     assert!(
-        stdout.lines().nth(2).unwrap().contains(&format!("point 0 heterogeneity.amplitude={}", a.jobs[0].sample[0].1))
+        stdout
+            .lines()
+            .find(|l| l.contains(&a.jobs[0].id))
+            .unwrap()
+            .contains(&format!("point 0 heterogeneity.amplitude={}", a.jobs[0].sample[0].1))
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
