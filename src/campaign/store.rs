@@ -217,9 +217,9 @@ impl Store {
     /// Fails, naming the path and the cause, unless a file can be written in jobs/: checked before
     /// any job runs, so that an unwritable store runs none.
     pub fn check_writable(&self) -> Result<()> {
-        let probe = self.dir.join("jobs").join(".write-check");
-        write_atomically(&probe, b"heterosph\n")
-            .and_then(|()| std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display())))
+        // A temporary name of this process's own: shards starting at once each probe their own file.
+        write_temporary(&self.dir.join("jobs").join("write-check"), b"heterosph\n")
+            .and_then(|probe| std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display())))
             .with_context(|| format!("{}: the results store is not writable", self.dir.display()))
     }
 
