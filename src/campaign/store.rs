@@ -219,7 +219,9 @@ impl Store {
     pub fn check_writable(&self) -> Result<()> {
         // A temporary name of this process's own: shards starting at once each probe their own file.
         write_temporary(&self.dir.join("jobs").join("write-check"), b"heterosph\n")
-            .and_then(|probe| std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display())))
+            .and_then(|probe| {
+                std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display()))
+            })
             .with_context(|| format!("{}: the results store is not writable", self.dir.display()))
     }
 
