@@ -44,6 +44,16 @@ pub fn cell_text(value: &toml::Value) -> String {
     value.as_str().map_or_else(|| value.to_string(), str::to_string)
 }
 
+/// A job's grid and zip values but its field type, `key=value` apart by spaces (empty without a
+/// grid beyond the field types): its point, as the report and the progress lines name it.
+pub fn point_label(cell: &[(String, toml::Value)]) -> String {
+    cell.iter()
+        .filter(|(k, _)| k != "field")
+        .map(|(k, v)| format!("{k}={}", cell_text(v)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// The simulation a job stands for: its resolved scene, without the seed where the field draws no
 /// random numbers (homogeneous). Jobs with equal physics keys give bit-identical results (the solver is
 /// deterministic), so a campaign runs one of them and commits its result for the others: the

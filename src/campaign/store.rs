@@ -16,22 +16,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// sees the old file or the whole new one, never a part. The temporary name is unique to the process
 /// and the call, so concurrent writers (shards on a shared filesystem) never share one.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = write_temporary(path, bytes)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        anyhow::Error::new(e).context(format!("cannot rename {} to {}", tmp.display(), path.display()))
-    })
+    write_atomically_with(path, |tmp| write_synced(tmp, bytes))
 }
 
 /// Writes `path` through `write` on a temporary file beside it, then renames it into place; the
-/// temporary file is removed if anything fails (a full disk leaves nothing behind). The temporary
-/// name keeps the extension, for writers that choose the format by it (PNG).
+/// temporary file is removed if anything fails (a full disk leaves nothing behind).
 pub fn write_atomically_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let tmp = temporary_name(path);
-    let tmp = match path.extension().and_then(|e| e.to_str()) {
-        Some(ext) => tmp.with_extension(format!("tmp.{ext}")),
-        None => tmp,
-    };
     let written = write(&tmp).and_then(|()| {
         std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
     });
@@ -55,27 +46,31 @@ pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
     }
 }
 
-/// A temporary name beside `path`, unique to the process and the call: `.NAME.PID-K.tmp`.
+/// A temporary name beside `path`, hidden and unique to the process and the call:
+/// `.NAME.PID-K.tmp.EXT`, keeping the extension for writers that choose the format by it (PNG).
 fn temporary_name(path: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    path.with_file_name(format!(".{name}.{}-{}.tmp", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)))
+    let ext = path.extension().and_then(|e| e.to_str()).map_or(String::new(), |e| format!(".{e}"));
+    let k = COUNTER.fetch_add(1, Ordering::Relaxed);
+    path.with_file_name(format!(".{name}.{}-{k}.tmp{ext}", std::process::id()))
 }
 
-/// Whether a file name is one of the temporary names above.
+/// Whether a file name is one of `temporary_name`'s.
 fn is_temporary(name: &str) -> bool {
-    name.starts_with('.') && (name.ends_with(".tmp") || name.contains(".tmp."))
+    name.starts_with('.') && name.contains(".tmp")
 }
 
+/// Writes and syncs `path`.
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    file.write_all(bytes).and_then(|_| file.sync_all()).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// A temporary file beside `path` holding `bytes`; none is left if the write fails.
 fn write_temporary(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
     let tmp = temporary_name(path);
-    let written =
-        File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display())).and_then(|mut file| {
-            file.write_all(bytes)
-                .and_then(|_| file.sync_all())
-                .with_context(|| format!("cannot write {}", tmp.display()))
-        });
-    match written {
+    match write_synced(&tmp, bytes) {
         Ok(()) => Ok(tmp),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);

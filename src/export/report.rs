@@ -29,17 +29,12 @@ pub struct Picture {
     pub caption: String,
 }
 
-/// A job's grid and zip values, `key=value` (empty without a grid beyond the field types).
-pub fn point_label(row: &Row) -> String {
-    row.cell.iter().map(|(k, v)| format!("{k}={}", summary::cell_text(v))).collect::<Vec<_>>().join(" ")
-}
-
 /// The groups the statistics make, field type x grid or zip point, in plan order, each with its ok
 /// rows: "random" alone, or "random, projectile.speed_m_s=434.0" where the grid has more keys.
 fn by_group(rows: &[Row]) -> Vec<(String, Vec<&Row>)> {
     let mut out: Vec<(String, Vec<&Row>)> = Vec::new();
     for r in rows {
-        let point = point_label(r);
+        let point = crate::campaign::plan::point_label(&r.cell);
         let name = if point.is_empty() { r.field.clone() } else { format!("{}, {point}", r.field) };
         let k = match out.iter().position(|(g, _)| *g == name) {
             Some(k) => k,
@@ -356,7 +351,7 @@ fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usi
             r.index,
             r.id,
             r.field,
-            point_label(r),
+            crate::campaign::plan::point_label(&r.cell),
             r.replicate,
             r.seed_hex,
             r.status,

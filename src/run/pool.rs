@@ -209,12 +209,10 @@ pub fn run_jobs(
                     None => format!("in {wall_time_s:.1} s"),
                     Some(id) => format!("(the result of job {id}, same physics)"),
                 };
-                let point: String = job
-                    .cell
-                    .iter()
-                    .filter(|(k, _)| k != "field")
-                    .map(|(k, v)| format!(", {k}={}", crate::campaign::plan::cell_text(v)))
-                    .collect();
+                let point = match crate::campaign::plan::point_label(&job.cell) {
+                    label if label.is_empty() => label,
+                    label => format!(", {label}"),
+                };
                 let line = format!(
                     "[{n}/{total}] job {} #{} ({}{point}, replicate {}) {}{} {took}{}",
                     job.id,

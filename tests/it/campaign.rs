@@ -248,7 +248,7 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
         let job = entry.unwrap().path();
         for file in std::fs::read_dir(&job).unwrap() {
             let name = file.unwrap().file_name().into_string().unwrap();
-            assert!(!name.ends_with(".tmp"), "{} left {name}", job.display());
+            assert!(!name.starts_with('.'), "{} left the temporary {name}", job.display());
         }
     }
     let resume = heterosph().arg("resume").arg(&out).output().unwrap();

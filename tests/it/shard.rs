@@ -136,7 +136,7 @@ fn sigterm_stops_a_shard_cleanly_and_the_same_shard_finishes_only_its_missing_jo
         assert!(job.join("result.json").exists(), "{} has no result.json", job.display());
         for file in std::fs::read_dir(&job).unwrap() {
             let name = file.unwrap().file_name().into_string().unwrap();
-            assert!(!name.ends_with(".tmp"), "{} left {name}", job.display());
+            assert!(!name.starts_with('.'), "{} left the temporary {name}", job.display());
         }
     }
     let again = submit().output().unwrap();
