@@ -40,12 +40,15 @@ for name in names:
     if not path.exists():
         print(f"| {name} | | no result.json (setup refused or not run: see its log) | | | | | | | |")
         continue
-    r = json.loads(path.read_text())
+    record = json.loads(path.read_text())
+    if record.get("schema_version") != 2:
+        sys.exit(f"{path}: schema version {record.get('schema_version', 1)}; this script reads version 2 (src/record.rs)")
+    r = record["summary"]
     stop = r["stop_reason"]
     stop = stop["kind"] + (f" ({stop['detail']})" if stop.get("detail") else "")
     speed = max((h["max_speed_m_s"] for h in r["history"]), default=math.nan)
-    p = r["metrics"].get("projectile") or {}
-    print(f"| {name} | {r['discretisation']['particles']} | {stop} | {r['steps']} | {r['wall_time_s']:.1f} "
+    p = record["metrics"].get("projectile") or {}
+    print(f"| {name} | {r['discretisation']['particles']} | {stop} | {r['steps']} | {record['wall_time_s']:.1f} "
           f"| {r['max_relative_energy_error']:.2e} | {speed:.0f} | {r['deleted_particles']} | {r['broken_bonds']} "
-          f"| {p.get('residual_velocity_m_s', math.nan):.1f} |")
+          f"| {p.get('residual_velocity_m_s') or math.nan:.1f} |")
 PY

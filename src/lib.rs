@@ -20,6 +20,7 @@ pub mod export;
 pub mod heterogeneity;
 pub mod lattice;
 pub mod metrics;
+pub mod record;
 pub mod run;
 pub mod scene;
 pub mod solver;

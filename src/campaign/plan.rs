@@ -118,6 +118,42 @@ fn seed_of(text: &str) -> u64 {
     u64::from_le_bytes(bytes.as_bytes()[..8].try_into().expect("8 bytes")) >> 1
 }
 
+/// A job: its field type is the scene's, and its id the digest of its resolved scene and seed.
+fn job_of(
+    index: usize,
+    cell: Vec<(String, toml::Value)>,
+    sample_point: Option<usize>,
+    sample: Vec<(String, toml::Value)>,
+    replicate: usize,
+    seed: u64,
+    scene: toml::Table,
+) -> Result<Job, String> {
+    let field = scene
+        .get("heterogeneity")
+        .and_then(|h| h.get("field"))
+        .and_then(|f| f.as_str())
+        .unwrap_or("homogeneous")
+        .to_string();
+    let key = format!(
+        "heterosph-job-v{JOB_KEY_VERSION}:{{\"scene\":{},\"seed\":{seed}}}",
+        canonical_json(&toml::Value::Table(scene.clone()))?
+    );
+    Ok(Job { index, id: hash_hex(&key), cell, sample_point, sample, replicate, seed, field, scene })
+}
+
+/// The plan of one scene run as it stands (`simulate`): one job, whose seed is the scene's own
+/// (`heterogeneity.seed`, 0 without one), so its id is the one a campaign gives the same scene and seed.
+pub fn of_scene(name: &str, scene: toml::Table) -> Result<Plan, String> {
+    let seed = match scene.get("heterogeneity").and_then(|h| h.get("seed")) {
+        None => 0,
+        Some(toml::Value::Integer(seed)) if *seed >= 0 => *seed as u64,
+        Some(other) => return Err(format!("[heterogeneity] seed = {other}: expected a whole number >= 0")),
+    };
+    let job = job_of(0, Vec::new(), None, Vec::new(), 0, seed, scene)?;
+    let hash = hash_hex(&format!("heterosph-plan-v1/{name}/{}", job.id));
+    Ok(Plan { campaign: name.to_string(), description: "1 scene = 1 job".into(), hash, jobs: vec![job] })
+}
+
 /// Expands the campaign; every job's scene is validated, and an error names the job's cell.
 pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
     let grid_sizes: Vec<usize> = campaign.grid.iter().map(|(_, v)| v.len()).collect();
@@ -167,27 +203,15 @@ pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
                     }
                     check_scene(&scene, &campaign.path)
                         .map_err(|e| format!("job with {cell_text}{point_text}, replicate {replicate}: {e}"))?;
-                    let field = scene
-                        .get("heterogeneity")
-                        .and_then(|h| h.get("field"))
-                        .and_then(|f| f.as_str())
-                        .unwrap_or("homogeneous")
-                        .to_string();
-                    let key = format!(
-                        "heterosph-job-v{JOB_KEY_VERSION}:{{\"scene\":{},\"seed\":{seed}}}",
-                        canonical_json(&toml::Value::Table(scene.clone()))?
-                    );
-                    jobs.push(Job {
-                        index: jobs.len(),
-                        id: hash_hex(&key),
-                        cell: cell.clone(),
-                        sample_point: campaign.sample.as_ref().map(|_| point),
-                        sample: sample.clone(),
+                    jobs.push(job_of(
+                        jobs.len(),
+                        cell.clone(),
+                        campaign.sample.as_ref().map(|_| point),
+                        sample.clone(),
                         replicate,
                         seed,
-                        field,
                         scene,
-                    });
+                    )?);
                 }
             }
         }

@@ -5,6 +5,7 @@
 
 use super::plan::{Job, Plan};
 use super::shard::Shard;
+use crate::record::RunRecord;
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
@@ -87,16 +88,6 @@ pub enum JobStatus {
     Failed,
 }
 
-/// The part of a job's result.json that status and resume read.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct CommitHeader {
-    pub job_id: String,
-    pub plan_hash: String,
-    pub index: usize,
-    pub status: JobStatus,
-    pub reason: Option<String>,
-}
-
 /// A campaign's results directory, with the locks that keep a second `submit` or `resume` of the same
 /// jobs out: a whole-plan run holds `campaign.lock` alone; a shard holds it shared, beside the other
 /// shards, and `shard-I-of-N.lock` alone, so that shards never wait on each other (they write
@@ -176,8 +167,8 @@ impl Store {
         record_plan(&self.dir, campaign_text, plan)
     }
 
-    /// The committed header of a job, if its result.json is there, parses and belongs to this plan.
-    pub fn committed(&self, job: &Job, plan_hash: &str) -> Option<CommitHeader> {
+    /// The committed status of a job, if its result.json is there, reads and belongs to this plan.
+    pub fn committed(&self, job: &Job, plan_hash: &str) -> Option<JobStatus> {
         committed(&self.dir, job, plan_hash)
     }
 
@@ -278,10 +269,11 @@ pub fn record_plan(dir: &Path, campaign_text: &str, plan: &Plan) -> Result<()> {
 pub enum Record {
     /// None there, or one committed under an earlier plan (a changed campaign): the job is to run.
     Missing,
-    /// Its header, and the whole file as read, so that no reader reads it twice.
-    Committed(CommitHeader, Box<serde_json::Value>),
-    /// A file that cannot be this job's result (truncated, garbage, another job's, an ok result
-    /// without its metrics): the file, and why. The job is to run again.
+    /// The record as read (`record::parse`), so that no reader reads it twice.
+    Committed(Box<RunRecord>),
+    /// A file that cannot be this job's result (truncated, garbage, another job's, a version or a
+    /// field this build cannot read, an ok result without its metrics): the file, and why. The job is
+    /// to run again.
     Corrupt(PathBuf, String),
 }
 
@@ -294,30 +286,23 @@ pub fn record(dir: &Path, job: &Job, plan_hash: &str) -> Record {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Record::Missing,
         Err(e) => return Record::Corrupt(path, format!("cannot be read ({e})")),
     };
-    let value: serde_json::Value = match serde_json::from_str(&text) {
-        Ok(v) => v,
-        Err(e) => return Record::Corrupt(path, format!("does not parse ({e}): truncated or not a result")),
+    let record = match crate::record::parse(&text) {
+        Ok(r) => r,
+        Err(why) => return Record::Corrupt(path, why),
     };
-    let header = match CommitHeader::deserialize(&value) {
-        Ok(h) => h,
-        Err(e) => return Record::Corrupt(path, format!("has no commit header ({e})")),
-    };
-    if header.job_id != job.id {
-        return Record::Corrupt(path, format!("is the record of job {}, not of {}", header.job_id, job.id));
+    if record.job_id != job.id {
+        return Record::Corrupt(path, format!("is the record of job {}, not of {}", record.job_id, job.id));
     }
-    if header.plan_hash != plan_hash {
+    if record.plan_hash != plan_hash {
         return Record::Missing;
     }
-    if header.status == JobStatus::Ok && !value.get("metrics").is_some_and(|m| m.is_object()) {
-        return Record::Corrupt(path, "is ok but has no metrics".into());
-    }
-    Record::Committed(header, Box::new(value))
+    Record::Committed(Box::new(record))
 }
 
-/// A job's committed header under `dir`, if its result.json is a sound record of it under the plan.
-pub fn committed(dir: &Path, job: &Job, plan_hash: &str) -> Option<CommitHeader> {
+/// A job's committed status under `dir`, if its result.json is a sound record of it under the plan.
+pub fn committed(dir: &Path, job: &Job, plan_hash: &str) -> Option<JobStatus> {
     match record(dir, job, plan_hash) {
-        Record::Committed(header, _) => Some(header),
+        Record::Committed(r) => Some(r.status),
         Record::Missing | Record::Corrupt(..) => None,
     }
 }
@@ -334,7 +319,7 @@ pub fn status_of_jobs<'a>(dir: &Path, plan_hash: &str, jobs: impl IntoIterator<I
     for job in jobs {
         s.total += 1;
         match record(dir, job, plan_hash) {
-            Record::Committed(h, _) if h.status == JobStatus::Ok => s.done += 1,
+            Record::Committed(r) if r.status == JobStatus::Ok => s.done += 1,
             Record::Committed(..) => s.failed += 1,
             Record::Missing => s.pending += 1,
             Record::Corrupt(path, why) => {

@@ -6,6 +6,7 @@ mod fields;
 mod plan;
 mod report;
 mod resume;
+mod run_flags;
 mod simulate;
 mod slurm;
 mod status;

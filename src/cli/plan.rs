@@ -18,7 +18,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     let mut estimates = Vec::with_capacity(plan.jobs.len());
     for job in &plan.jobs {
-        let scene = crate::run::pool::job_scene(job, &args.campaign).map_err(|e| anyhow!("job {}: {e}", job.id))?;
+        let scene = crate::run::job::job_scene(job, &args.campaign).map_err(|e| anyhow!("job {}: {e}", job.id))?;
         estimates.push(memory::estimate(&scene));
     }
     let budget = memory::budget(None);

@@ -1,7 +1,8 @@
-//! `heterosph resume DIR [--retry-failed] [--threads N]`: runs the jobs of a recorded plan that have no
+//! `heterosph resume DIR [--retry-failed] [--threads N] [--job-deadline-s S] [--memory SIZE]`: runs the jobs of a recorded plan that have no
 //! committed result. Refuses when the campaign file changed since the plan was written.
 
 use super::Outcome;
+use super::run_flags::RunFlags;
 use super::submit::Run;
 use crate::campaign::spec::Output;
 use crate::campaign::store::Store;
@@ -16,14 +17,8 @@ pub struct Args {
     /// Run the failed jobs again too (same seeds).
     #[arg(long)]
     retry_failed: bool,
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Wall-clock limit per job (s).
-    #[arg(long)]
-    job_deadline_s: Option<f64>,
-    /// The memory a job may use (16G, 512M, bytes; default the machine's), as for submit.
-    #[arg(long, value_name = "SIZE", value_parser = crate::run::memory::parse_size)]
-    memory: Option<u64>,
+    #[command(flatten)]
+    flags: RunFlags,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -71,13 +66,13 @@ pub fn run(args: Args) -> Result<Outcome> {
         None => Output::of_campaign_text(&copy_text, &copy)?,
     };
     output.check(&plan).map_err(|e| anyhow::anyhow!("{}: {e}", campaign_path.display()))?;
-    let run = Run {
-        campaign_path: &campaign_path,
-        threads: args.threads,
-        deadline_s: args.job_deadline_s,
-        memory: args.memory,
-    };
-    super::submit::run_pending(&store, &plan, &run, &output, args.retry_failed)
+    super::submit::run_pending(
+        &store,
+        &plan,
+        &Run { campaign_path: &campaign_path, flags: args.flags },
+        &output,
+        args.retry_failed,
+    )
 }
 
 /// The directory's campaign.toml is the record of its plan: an edit that changes what it expands to

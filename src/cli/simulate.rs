@@ -1,13 +1,15 @@
-//! `heterosph simulate SCENE.toml [--out DIR] [--threads N] [--vtk-every N]`: one run of one scene.
+//! `heterosph simulate SCENE.toml [--out DIR] [--threads N] [--job-deadline-s S] [--memory SIZE]
+//! [--vtk-every N]`: one run of one scene, a campaign of one job (`run::job`): its record is a job's.
 
 use super::Outcome;
+use super::run_flags::{RunFlags, at_least_one};
 use crate::campaign::store::write_atomically;
-use crate::metrics::{self, Metrics};
-use crate::run::frames::{FrameWriter, Frames};
+use crate::record::RunRecord;
+use crate::run::job;
+use crate::run::progress::RunProgress;
 use crate::scene::Scene;
-use crate::solver::{RunSummary, Simulation, StopReason};
-use anyhow::{Context, Result};
-use serde::Serialize;
+use crate::solver::{RunSummary, StopReason};
+use anyhow::{Context, Result, anyhow};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -17,81 +19,62 @@ pub struct Args {
     /// Output directory (default results/<scene name>/).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Worker threads for the loops inside the run (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    flags: RunFlags,
     /// Write ParaView frames every N steps (and the first and last) to DIR/vtk/: particles.pvd and
     /// projectile.pvd, written while the run goes.
-    #[arg(long, value_name = "N")]
-    vtk_every: Option<u64>,
-    /// The memory the run may use (16G, 512M, bytes; default the machine's): a scene estimated above
-    /// it is refused before the setup.
-    #[arg(long, value_name = "SIZE", value_parser = crate::run::memory::parse_size)]
-    memory: Option<u64>,
-}
-
-/// The record of one run: what was run, with what, and how it ended.
-#[derive(Serialize)]
-struct ResultFile<'a> {
-    tool: &'static str,
-    version: &'static str,
-    scene_name: &'a str,
-    scene_path: String,
-    scene: &'a crate::scene::file::SceneFile,
-    /// Neighbour search, reference pair data and shape matrices (s).
-    setup_wall_time_s: f64,
-    #[serde(flatten)]
-    summary: &'a RunSummary,
-    metrics: &'a Metrics,
+    #[arg(long, value_name = "N", value_parser = at_least_one)]
+    vtk_every: Option<usize>,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    if args.threads == Some(0) {
-        anyhow::bail!("--threads 0: must be at least 1");
-    }
-    if args.vtk_every == Some(0) {
-        anyhow::bail!("--vtk-every 0: must be at least 1 (steps between frames)");
-    }
+    // Validated here, with the file's own lines in any error; the run reads the same table again.
     let scene = Scene::load(&args.scene)?;
-    let budget = crate::run::memory::budget(args.memory);
+    let text = std::fs::read_to_string(&args.scene).with_context(|| format!("cannot read {}", args.scene.display()))?;
+    let table: toml::Table =
+        toml::from_str(&text).with_context(|| format!("{} does not parse", args.scene.display()))?;
+    // A campaign of one job: the run, its record and its files are a campaign job's.
+    let plan =
+        crate::campaign::plan::of_scene(&scene.name, table).map_err(|e| anyhow!("{}: {e}", args.scene.display()))?;
+    let job = &plan.jobs[0];
+    let budget = crate::run::memory::budget(args.flags.memory);
     crate::run::memory::check(
         &args.scene.display().to_string(),
         &crate::run::memory::estimate(&scene),
         budget.as_ref(),
     )
-    .map_err(|e| anyhow::anyhow!(e))?;
+    .map_err(|e| anyhow!(e))?;
+    crate::run::interrupt::install().map_err(|e| anyhow!("cannot install the signal handlers: {e}"))?;
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create output directory {}", out.display()))?;
-    let setup = scene.setup();
-    let particles = setup.body.position.len();
-    eprintln!("{}: {particles} particles, end time {:e} s", scene.name, scene.numerics.end_time);
+    eprintln!(
+        "{}: {} particles, end time {:e} s; job {}",
+        scene.name,
+        scene.lattice.len(),
+        scene.numerics.end_time,
+        job.id
+    );
     let frame_dir = out.join("vtk");
-    let (setup_wall_time_s, summary, metrics, frames) =
-        crate::run::with_threads(args.threads, || -> Result<(f64, RunSummary, Metrics, Option<Result<Frames>>)> {
-            let started = std::time::Instant::now();
-            let mut sim =
-                Simulation::new(setup).with_context(|| format!("{}: cannot set up the run", args.scene.display()))?;
-            let setup_time = started.elapsed().as_secs_f64();
-            let mut writer = args.vtk_every.map(|every| FrameWriter::new(&scene, every, &frame_dir));
-            let summary = match &mut writer {
-                Some(Ok(w)) => sim.run_observed(None, None, &mut |s| w.observe(s)),
-                _ => sim.run(),
-            };
-            let metrics = metrics::evaluate(&scene, &sim, &summary);
-            // Reported after the result files are written: a frame that cannot be written loses no result.
-            let frames = writer.map(|w| w.and_then(|w| w.finish(&sim)));
-            Ok((setup_time, summary, metrics, frames))
-        })??;
-    let result = ResultFile {
-        tool: "heterosph",
-        version: env!("CARGO_PKG_VERSION"),
-        scene_name: &scene.name,
-        scene_path: args.scene.display().to_string(),
-        scene: &scene.file,
-        setup_wall_time_s,
-        summary: &summary,
-        metrics: &metrics,
+    let progress = RunProgress::standalone(scene.name.clone());
+    let options = job::Options {
+        deadline_s: args.flags.job_deadline_s,
+        frames: args.vtk_every.map(|every| (every as u64, frame_dir.as_path())),
+        progress: Some(&progress),
     };
+    let started = std::time::Instant::now();
+    let ran = crate::run::with_threads(args.flags.threads, || job::run(job, &args.scene, options))?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    drop(progress);
+    if job::interrupted(&ran) {
+        eprintln!("{}: interrupted; nothing written", scene.name);
+        return Ok(Outcome::Incomplete);
+    }
+    let run = match &ran {
+        Ok(run) => run,
+        Err(failure) => anyhow::bail!("{}: cannot set up the run: {}", args.scene.display(), failure.describe()),
+    };
+    let record = RunRecord::new(job, &plan.hash, job::outcome(&ran, args.flags.job_deadline_s, wall_time_s), None);
+    let (summary, metrics) = (&run.summary, &run.metrics);
     let picture = out.join("damage.png");
     let title = format!("Damage D of {} at t = {:.0} us", scene.name, 1e6 * summary.simulated_time_s);
     crate::export::field_map::write_field_maps(
@@ -103,13 +86,13 @@ pub fn run(args: Args) -> Result<Outcome> {
         "damage D (1)",
     )
     .with_context(|| format!("cannot write {}", picture.display()))?;
-    write_atomically(&out.join("history.csv"), crate::export::history::history_csv(&summary).as_bytes())?;
-    let json = serde_json::to_string_pretty(&result).context("cannot encode result.json")?;
+    write_atomically(&out.join("history.csv"), crate::export::history::history_csv(summary).as_bytes())?;
+    let json = serde_json::to_string_pretty(&record).context("cannot encode result.json")?;
     write_atomically(&out.join("result.json"), json.as_bytes())?;
     eprintln!(
         "{}: setup {:.2} s; {} steps to t = {:.3e} s in {:.2} s ({:.1} ms/step, {:.3e} particle-steps/s on {} threads); max energy error {:.3} %; stop: {}",
         scene.name,
-        setup_wall_time_s,
+        run.setup_wall_time_s,
         summary.steps,
         summary.simulated_time_s,
         summary.wall_time_s,
@@ -129,13 +112,17 @@ pub fn run(args: Args) -> Result<Outcome> {
         t.contact_s * per_step,
         (t.step_s - t.bonds_s - t.stress_s - t.pair_forces_s - t.contact_s) * per_step,
     );
-    eprintln!("{}", energy_partition_line(&scene.name, &summary));
+    eprintln!("{}", energy_partition_line(&scene.name, summary));
     eprintln!("wrote {}", out.display());
-    if let Some(frames) = frames {
-        let frames = frames.with_context(|| {
-            format!("--vtk-every {}: cannot write the frames in {}", args.vtk_every.unwrap_or(0), frame_dir.display())
-        })?;
-        eprintln!("{}: {} frames in {}", scene.name, frames.steps.len(), frame_dir.join("particles.pvd").display());
+    if let Some(why) = &run.frame_error {
+        anyhow::bail!(
+            "--vtk-every {}: cannot write the frames in {}: {why}",
+            args.vtk_every.unwrap_or(0),
+            frame_dir.display()
+        );
+    }
+    if args.vtk_every.is_some() {
+        eprintln!("{}: frames in {}", scene.name, frame_dir.join("particles.pvd").display());
     }
     if let Some(p) = &metrics.projectile {
         let d = &metrics.damage;

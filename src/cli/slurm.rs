@@ -6,6 +6,7 @@
 
 use super::Outcome;
 use super::export::Format;
+use super::run_flags::{at_least_one, positive_seconds};
 use crate::campaign::store::{committed, record_plan, write_atomically};
 use crate::campaign::{Campaign, Plan, Shard, plan};
 use anyhow::{Context, Result, anyhow, bail};
@@ -35,7 +36,7 @@ pub struct Args {
     #[arg(long, value_name = "P", value_parser = slurm_partition)]
     partition: Option<String>,
     /// Wall-clock limit per job (s), passed to each shard's submit.
-    #[arg(long)]
+    #[arg(long, value_name = "S", value_parser = positive_seconds)]
     job_deadline_s: Option<f64>,
     /// The gather job's export format.
     #[arg(long, value_enum, default_value = "parquet")]
@@ -44,14 +45,6 @@ pub struct Args {
     /// their job ids.
     #[arg(long)]
     submit: bool,
-}
-
-fn at_least_one(text: &str) -> Result<usize, String> {
-    match text.parse::<usize>() {
-        Ok(0) => Err("must be at least 1".into()),
-        Ok(n) => Ok(n),
-        Err(_) => Err(format!("{text:?} is not a whole number (expected 1 or more)")),
-    }
 }
 
 /// Slurm's time formats: MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS.
@@ -197,9 +190,6 @@ fn sbatch(dir: &Path, args: &[String], script: &Path) -> Result<String> {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    if args.job_deadline_s.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
-        bail!("--job-deadline-s {}: must be positive", args.job_deadline_s.unwrap_or(0.0));
-    }
     if args.format == Format::Parquet && !cfg!(feature = "parquet") {
         bail!("--format parquet: this build has no Parquet support (cargo feature `parquet`); pass --format csv");
     }

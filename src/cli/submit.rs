@@ -1,7 +1,9 @@
-//! `heterosph submit CAMPAIGN.toml [--out DIR] [--threads N] [--shard I/N]`: plans, records the plan,
-//! and runs every job (of the shard) that has no committed result. Also the engine of `resume`.
+//! `heterosph submit CAMPAIGN.toml [--out DIR] [--shard I/N] [--threads N] [--job-deadline-s S] [--memory SIZE]`:
+//! plans, records the plan, and runs every job (of the shard) that has no committed result. Also the
+//! engine of `resume`.
 
 use super::Outcome;
+use super::run_flags::RunFlags;
 use crate::campaign::spec::Output;
 use crate::campaign::store::{JobStatus, Store, write_atomically};
 use crate::campaign::{Campaign, Plan, Shard, plan};
@@ -16,20 +18,12 @@ pub struct Args {
     /// Results directory (default results/<campaign name>/).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Worker threads, shared by the jobs and the loops inside them (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Wall-clock limit per job (s): a job past it fails with that reason.
-    #[arg(long)]
-    job_deadline_s: Option<f64>,
+    #[command(flatten)]
+    flags: RunFlags,
     /// Run only the jobs whose plan index is I mod N (0 <= I < N). Shards share the results directory
     /// but no lock, so any number of them can run at once (e.g. as a Slurm job array).
     #[arg(long, value_name = "I/N")]
     shard: Option<Shard>,
-    /// The memory a job may use (16G, 512M, bytes; default the machine's, or its Slurm allocation's):
-    /// a job estimated above it is refused before any runs.
-    #[arg(long, value_name = "SIZE", value_parser = crate::run::memory::parse_size)]
-    memory: Option<u64>,
 }
 
 /// Provenance of a submit or resume (DESIGN.md "Results layout").
@@ -37,7 +31,8 @@ pub struct Args {
 struct Manifest {
     tool: &'static str,
     version: &'static str,
-    git_commit: Option<String>,
+    /// The commit the binary was built from, and whether its tree was dirty.
+    build: crate::record::Build,
     command_line: Vec<String>,
     campaign_path: String,
     plan_hash: String,
@@ -53,46 +48,26 @@ fn unix_now() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs())
 }
 
-fn git_commit() -> Option<String> {
-    let out = std::process::Command::new("git").args(["rev-parse", "HEAD"]).output().ok()?;
-    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
-}
-
 pub fn run(args: Args) -> Result<Outcome> {
-    if args.threads == Some(0) {
-        anyhow::bail!("--threads 0: must be at least 1");
-    }
     let campaign = Campaign::load(&args.campaign)?;
     let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     let dir = args.out.unwrap_or_else(|| Path::new("results").join(&campaign.name));
     let store = Store::open(&dir, args.shard)?;
     campaign.output.check(&plan).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
     store.record_plan(&campaign.text, &plan)?;
-    let run = Run {
-        campaign_path: &args.campaign,
-        threads: args.threads,
-        deadline_s: args.job_deadline_s,
-        memory: args.memory,
-    };
-    run_pending(&store, &plan, &run, &campaign.output, false)
+    run_pending(&store, &plan, &Run { campaign_path: &args.campaign, flags: args.flags }, &campaign.output, false)
 }
 
-/// How the jobs run: the campaign file they came from, the thread budget, the per-job deadline (s)
-/// and the memory a job may use (bytes; `None`: the machine's).
+/// How the jobs run: the campaign file they came from, and the run flags.
 pub struct Run<'a> {
     pub campaign_path: &'a Path,
-    pub threads: Option<usize>,
-    pub deadline_s: Option<f64>,
-    pub memory: Option<u64>,
+    pub flags: RunFlags,
 }
 
 /// Runs the jobs of `plan` without a committed result (and the failed ones with `retry_failed`);
 /// the jobs that `output` names write ParaView frames.
 pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry_failed: bool) -> Result<Outcome> {
-    let Run { campaign_path, threads, deadline_s, memory } = *run;
-    if deadline_s.is_some_and(|d| !(d.is_finite() && d > 0.0)) {
-        anyhow::bail!("--job-deadline-s {}: must be positive", deadline_s.unwrap_or(0.0));
-    }
+    let Run { campaign_path, flags: RunFlags { threads, job_deadline_s: deadline_s, memory } } = *run;
     crate::run::interrupt::install().map_err(|e| anyhow!("cannot install the signal handlers: {e}"))?;
     let started = unix_now();
     let jobs = store.jobs(plan);
@@ -101,7 +76,7 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
         .copied()
         .filter(|job| match store.committed(job, &plan.hash) {
             None => true,
-            Some(h) => retry_failed && h.status == JobStatus::Failed,
+            Some(status) => retry_failed && status == JobStatus::Failed,
         })
         .collect();
     check_memory(&pending, campaign_path, memory, threads)?;
@@ -126,7 +101,7 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
     let mut manifest = Manifest {
         tool: "heterosph",
         version: env!("CARGO_PKG_VERSION"),
-        git_commit: git_commit(),
+        build: crate::record::Build::current(),
         command_line: std::env::args().collect(),
         campaign_path: std::fs::canonicalize(campaign_path).unwrap_or(campaign_path.into()).display().to_string(),
         plan_hash: plan.hash.clone(),
@@ -193,7 +168,7 @@ fn check_memory(
     let mut refused = Vec::new();
     let mut largest = 0.0f64;
     for job in pending {
-        let scene = crate::run::pool::job_scene(job, campaign_path).map_err(|e| anyhow!("job {}: {e}", job.id))?;
+        let scene = crate::run::job::job_scene(job, campaign_path).map_err(|e| anyhow!("job {}: {e}", job.id))?;
         let estimate = memory::estimate(&scene);
         largest = largest.max(estimate.bytes);
         if let Err(why) = memory::check(&format!("job {} #{}", job.id, job.index), &estimate, budget.as_ref()) {

@@ -5,7 +5,7 @@
 //! Markdown file between two markers, as `validation` is.
 
 use super::plot::{self, LabelledSeries};
-use crate::campaign::store::read_plan;
+use crate::campaign::store::{JobStatus, read_plan};
 use crate::scene::Scene;
 use crate::solver::kernel::KernelKind;
 use crate::stats::richardson::{self, Richardson};
@@ -64,45 +64,36 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
     let plan = read_plan(dir)?;
     let (mut runs, mut failed) = (Vec::new(), Vec::new());
     for job in &plan.jobs {
-        let path = dir.join("jobs").join(&job.id).join("result.json");
         let r = match crate::campaign::store::record(dir, job, &plan.hash) {
-            crate::campaign::store::Record::Committed(_, r) => r,
+            crate::campaign::store::Record::Committed(r) => r,
             crate::campaign::store::Record::Missing => continue,
             crate::campaign::store::Record::Corrupt(path, why) => anyhow::bail!("{}: {why}", path.display()),
         };
-        if r["status"] != "ok" {
-            failed.push(format!("{} ({})", job.id, r["reason"].as_str().unwrap_or("no reason recorded")));
+        let (Some(summary), Some(metrics), JobStatus::Ok) = (&r.summary, &r.metrics, r.status) else {
+            failed.push(format!("{} ({})", job.id, r.reason()));
             continue;
-        }
+        };
         let scene_text = toml::to_string(&job.scene).context("the plan's scene does not serialise")?;
         let scene = Scene::parse(&scene_text, &dir.join("plan.json"))
             .with_context(|| format!("job {}: its scene in the plan does not validate", job.id))?;
-        let number = |pointer: &str| {
-            r.pointer(pointer)
-                .and_then(|v| v.as_f64())
-                .with_context(|| format!("{}: no number at {pointer}", path.display()))
-        };
         let (particles, damaged_fraction) =
-            (number("/summary/discretisation/particles")?, number("/metrics/damage/damaged_fraction_1")?);
+            (summary.discretisation.particles as f64, metrics.damage.damaged_fraction_1);
         let spacing_m = scene.lattice.spacing;
         runs.push(Run {
             spacing_m,
             dt_safety: scene.numerics.dt_safety,
             kernel: scene.numerics.kernel,
             particles: particles as u64,
-            steps: number("/summary/steps")? as u64,
-            threads: number("/summary/threads")? as u64,
-            wall_s: number("/summary/wall_time_s")?,
-            stop: r.pointer("/summary/stop_reason/kind").and_then(|v| v.as_str()).unwrap_or("unknown").to_string(),
-            // null (not known: the rod was still inside at the end time) is NaN.
-            residual_m_s: r
-                .pointer("/metrics/projectile/residual_velocity_m_s")
-                .and_then(|v| v.as_f64())
-                .unwrap_or(f64::NAN),
+            steps: summary.steps,
+            threads: summary.threads as u64,
+            wall_s: summary.wall_time_s,
+            stop: summary.stop_reason.kind().to_string(),
+            // NaN: not known (the rod was still inside at the end time).
+            residual_m_s: metrics.projectile.map_or(f64::NAN, |p| p.residual_velocity_m_s),
             damaged_fraction,
             band_area_m2: damaged_fraction * particles * spacing_m * spacing_m,
-            asymmetry: number("/metrics/coarse_asymmetry_index")?,
-            energy_error: number("/summary/max_relative_energy_error")?,
+            asymmetry: metrics.coarse_asymmetry_index,
+            energy_error: summary.max_relative_energy_error,
         });
     }
     Ok((plan.campaign, plan.jobs.len(), runs, failed))

@@ -63,6 +63,7 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
     }
     columns.push(text("status", rows.iter().map(|r| r.status.clone())));
     columns.push(text("outcome", rows.iter().map(|r| r.outcome.clone())));
+    columns.push(text("failure", rows.iter().map(|r| r.failure.clone())));
     columns.push(text("reason", rows.iter().map(|r| r.reason.clone())));
     columns.push(numbers("wall_time_s", rows.iter().map(|r| r.wall_time_s)));
     for (name, _) in METRICS {

@@ -90,17 +90,15 @@ struct JobFields {
 
 fn job_fields(dir: &Path, row: &Row) -> Result<JobFields> {
     let path = dir.join("jobs").join(&row.id).join("result.json");
-    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let result: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{} does not parse", path.display()))?;
-    let file = serde_json::from_value(result["scene"].clone())
+    let record = crate::record::read(&path)?;
+    let file = toml::Value::Table(record.scene)
+        .try_into()
         .with_context(|| format!("{}: the job's scene does not parse", path.display()))?;
     let scene = Scene::validate(file, &row.id).with_context(|| format!("{}: the job's scene", path.display()))?;
-    let damage: Vec<f64> = result
-        .pointer("/metrics/damage_field")
-        .and_then(|d| d.as_array())
-        .map(|d| d.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
-        .unwrap_or_default();
+    let Some(metrics) = record.metrics else {
+        bail!("{}: the job has no metrics (status {})", path.display(), row.status)
+    };
+    let damage = metrics.damage_field;
     if damage.len() != scene.lattice.len() {
         bail!(
             "{}: metrics.damage_field has {} values, the scene's lattice {} particles",

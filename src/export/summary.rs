@@ -1,24 +1,31 @@
 //! The campaign tables: `summary.csv` (one row per job, failed jobs included with their status and
 //! reason) and `stats.csv` (one row per group x metric), read from the committed result files.
-//! Units are in the column names. (Parquet, through polars, follows.)
+//! Units are in the column names. The same rows go to Parquet (`parquet`).
 
 use crate::campaign::Plan;
+use crate::campaign::store::JobStatus;
+use crate::metrics::Metrics;
+use crate::solver::RunSummary;
 use crate::stats::{self, MetricStats, Outcome};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The metrics a summary row carries: column name and JSON pointer into result.json.
-pub const METRICS: [(&str, &str); 10] = [
-    ("residual_velocity_m_s", "/metrics/projectile/residual_velocity_m_s"),
-    ("damaged_fraction_1", "/metrics/damage/damaged_fraction_1"),
-    ("mean_damage_1", "/metrics/damage/mean_damage_1"),
-    ("front_crater_area_m2", "/metrics/damage/front_crater_area_m2"),
-    ("rear_spall_area_m2", "/metrics/damage/rear_spall_area_m2"),
-    ("crack_count_1", "/metrics/damage/crack_count"),
-    ("asymmetry_index_1", "/metrics/symmetry/asymmetry_index"),
-    ("coarse_asymmetry_index_1", "/metrics/coarse_asymmetry_index"),
-    ("fourfold_fraction_1", "/metrics/angular_spectrum/fourfold_fraction_1"),
-    ("energy_error_1", "/summary/max_relative_energy_error"),
+/// A metric's value in a record: its metrics and the solver's summary.
+type MetricOf = fn(&Metrics, &RunSummary) -> f64;
+
+/// The metrics a summary row carries: column name and where the record holds it. A run without a
+/// projectile, or one still inside at the end time, has no residual velocity: NaN.
+pub const METRICS: [(&str, MetricOf); 10] = [
+    ("residual_velocity_m_s", |m, _| m.projectile.map_or(f64::NAN, |p| p.residual_velocity_m_s)),
+    ("damaged_fraction_1", |m, _| m.damage.damaged_fraction_1),
+    ("mean_damage_1", |m, _| m.damage.mean_damage_1),
+    ("front_crater_area_m2", |m, _| m.damage.front_crater_area_m2),
+    ("rear_spall_area_m2", |m, _| m.damage.rear_spall_area_m2),
+    ("crack_count_1", |m, _| m.damage.crack_count as f64),
+    ("asymmetry_index_1", |m, _| m.symmetry.asymmetry_index),
+    ("coarse_asymmetry_index_1", |m, _| m.coarse_asymmetry_index),
+    ("fourfold_fraction_1", |m, _| m.angular_spectrum.as_ref().map_or(f64::NAN, |a| a.fourfold_fraction_1)),
+    ("energy_error_1", |_, s| s.max_relative_energy_error),
 ];
 
 /// One job's row.
@@ -34,6 +41,8 @@ pub struct Row {
     pub sample_point: Option<usize>,
     pub sample: Vec<(String, f64)>,
     pub status: String,
+    /// The failure's kind (`record::RunFailure::kind`; "" when ok) and its words.
+    pub failure: String,
     pub reason: String,
     /// The simulation this row's result is (`plan::simulation_id`): jobs of equal physics share it,
     /// whichever shard ran them and whether or not one committed the other's result.
@@ -48,28 +57,20 @@ pub struct Row {
     pub history: Vec<[f64; 6]>,
 }
 
-fn history_of(r: &serde_json::Value) -> Vec<[f64; 6]> {
-    let samples = r.pointer("/summary/history").and_then(|h| h.as_array()).cloned().unwrap_or_default();
-    let f = |v: &serde_json::Value, p: &str| v.pointer(p).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
+fn history_of(summary: Option<&RunSummary>) -> Vec<[f64; 6]> {
+    let samples = summary.map_or(&[][..], |s| &s.history[..]);
     samples
         .iter()
         .map(|s| {
-            let e = &s["energy"];
-            let balance = ["kinetic_j", "projectile_kinetic_j", "internal_j", "viscous_j", "hourglass_j", "contact_j"]
-                .iter()
-                .map(|k| e[k].as_f64().unwrap_or(f64::NAN))
-                .sum::<f64>()
-                - f(e, "/boundary_work_j")
-                - f(e, "/initial_j");
+            let e = &s.energy;
+            let balance =
+                e.kinetic_j + e.projectile_kinetic_j + e.internal_j + e.viscous_j + e.hourglass_j + e.contact_j
+                    - e.boundary_work_j
+                    - e.initial_j;
             // Normal impact flies in -z: the axial speed and force are the negated z components.
-            [
-                f(s, "/time_s"),
-                -f(s, "/projectile/velocity_m_s/2"),
-                f(s, "/projectile/contact_force_n/2"),
-                f(e, "/kinetic_j"),
-                f(e, "/internal_j"),
-                balance,
-            ]
+            let (speed, force) =
+                s.projectile.map_or((f64::NAN, f64::NAN), |p| (-p.velocity_m_s[2], p.contact_force_n[2]));
+            [s.time_s, speed, force, e.kinetic_j, e.internal_j, balance]
         })
         .collect()
 }
@@ -79,18 +80,20 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
     let mut out = Vec::new();
     for job in &plan.jobs {
         // Only a sound record of this job under this plan (`store::record`; export names the others).
-        let crate::campaign::store::Record::Committed(_, r) = crate::campaign::store::record(dir, job, &plan.hash)
-        else {
+        let crate::campaign::store::Record::Committed(r) = crate::campaign::store::record(dir, job, &plan.hash) else {
             continue;
         };
-        let mut metrics: BTreeMap<String, f64> = METRICS
+        let metrics: BTreeMap<String, f64> = METRICS
             .iter()
-            .map(|(name, pointer)| (name.to_string(), r.pointer(pointer).and_then(|v| v.as_f64()).unwrap_or(f64::NAN)))
+            .map(|(name, of)| {
+                let value = match (&r.metrics, &r.summary) {
+                    (Some(m), Some(s)) => of(m, s),
+                    _ => f64::NAN,
+                };
+                (name.to_string(), value)
+            })
             .collect();
-        // Results committed before the coarse index existed carry the damage field it comes from.
-        if metrics["coarse_asymmetry_index_1"].is_nan() {
-            metrics.insert("coarse_asymmetry_index_1".into(), coarse_index_of(&r));
-        }
+        let ok = r.status == JobStatus::Ok;
         out.push(Row {
             index: job.index,
             id: job.id.clone(),
@@ -100,39 +103,21 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             cell: job.cell.iter().filter(|(k, _)| k != "field").cloned().collect(),
             sample_point: job.sample_point,
             sample: job.sample.iter().map(|(k, v)| (k.clone(), v.as_float().unwrap_or(f64::NAN))).collect(),
-            status: r["status"].as_str().unwrap_or("unknown").to_string(),
-            reason: r["reason"].as_str().unwrap_or("").to_string(),
+            status: crate::scene::file_name(&r.status),
+            failure: r.failure.as_ref().map_or("", |f| f.kind()).to_string(),
+            reason: r.reason(),
             simulation: crate::campaign::plan::simulation_id(job).unwrap_or_else(|| job.id.clone()),
-            outcome: if r["status"] == "ok" {
-                r.pointer("/metrics/projectile/outcome").and_then(|v| v.as_str()).unwrap_or("").to_string()
-            } else {
-                "failed".to_string()
+            outcome: match r.metrics.as_ref().and_then(|m| m.projectile) {
+                _ if !ok => "failed".to_string(),
+                Some(p) => crate::scene::file_name(&p.outcome),
+                None => String::new(),
             },
-            wall_time_s: r["wall_time_s"].as_f64().unwrap_or(f64::NAN),
+            wall_time_s: r.wall_time_s,
             metrics,
-            history: history_of(&r),
+            history: history_of(r.summary.as_ref()),
         });
     }
     out
-}
-
-/// The coarse asymmetry index from a result's stored damage field, lattice and scene (NaN without them).
-fn coarse_index_of(r: &serde_json::Value) -> f64 {
-    let counts: Option<Vec<usize>> = r
-        .pointer("/metrics/lattice_counts")
-        .and_then(|c| c.as_array())
-        .map(|c| c.iter().filter_map(|v| v.as_u64().map(|v| v as usize)).collect());
-    let damage: Option<Vec<f64>> = r
-        .pointer("/metrics/damage_field")
-        .and_then(|d| d.as_array())
-        .map(|d| d.iter().filter_map(|v| v.as_f64()).collect());
-    let number = |pointer: &str| r.pointer(pointer).and_then(|v| v.as_f64());
-    match (counts.as_deref(), damage, number("/scene/projectile/diameter_m"), number("/scene/block/spacing_m")) {
-        (Some(&[nx, ny, nz]), Some(damage), Some(diameter), Some(spacing)) => {
-            crate::metrics::coarse_asymmetry_index([nx, ny, nz], &damage, 0.5 * diameter / spacing)
-        }
-        _ => f64::NAN,
-    }
 }
 
 fn csv_field(text: &str) -> String {
@@ -152,7 +137,7 @@ pub fn summary_csv(rows: &[Row]) -> String {
         header.push("sample_point".into());
         header.extend(first.sample.iter().map(|(k, _)| k.clone()));
     }
-    header.extend(["status", "outcome", "reason", "wall_time_s"].map(String::from));
+    header.extend(["status", "outcome", "failure", "reason", "wall_time_s"].map(String::from));
     header.extend(METRICS.iter().map(|(n, _)| n.to_string()));
     let mut csv = header.join(",") + "\n";
     for r in rows {
@@ -164,7 +149,13 @@ pub fn summary_csv(rows: &[Row]) -> String {
             cells.push(point.to_string());
             cells.extend(r.sample.iter().map(|(_, v)| format!("{v}")));
         }
-        cells.extend([r.status.clone(), r.outcome.clone(), csv_field(&r.reason), format!("{}", r.wall_time_s)]);
+        cells.extend([
+            r.status.clone(),
+            r.outcome.clone(),
+            r.failure.clone(),
+            csv_field(&r.reason),
+            format!("{}", r.wall_time_s),
+        ]);
         cells.extend(METRICS.iter().map(|(n, _)| if ok { format!("{}", r.metrics[*n]) } else { "NaN".into() }));
         csv += &(cells.join(",") + "\n");
     }

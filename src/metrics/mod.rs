@@ -4,10 +4,11 @@
 
 mod symmetry;
 
+use crate::record::nan;
 use crate::scene::{Lattice, Scene};
 use crate::solver::tensor::{dot, sub};
 use crate::solver::{RunSummary, Simulation};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 pub use symmetry::{
     AngularSpectrum, SymmetryIndices, angular_spectrum, coarse_asymmetry_index, indices as symmetry_indices,
 };
@@ -18,7 +19,7 @@ pub const CRACKED_DAMAGE: f64 = 0.9;
 pub const MIN_CRACK_PARTICLES: usize = 5;
 
 /// How the projectile's flight ended, by the end of the run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Fate {
     /// Its tip passed the rear face still moving forward.
@@ -42,37 +43,49 @@ impl Fate {
 }
 
 /// What the projectile did.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct ProjectileOutcome {
+    #[serde(deserialize_with = "nan::f64")]
     pub impact_velocity_m_s: f64,
     pub outcome: Fate,
     /// Speed along the flight axis at the end (negative when it bounced back).
+    #[serde(deserialize_with = "nan::f64")]
     pub final_axial_velocity_m_s: f64,
     /// Whether the tip passed the rear layer of particles (their centres) still moving forward.
     pub perforated: bool,
     /// The final axial speed if perforated, 0 if stopped, NaN (null in JSON) if still inside at the
     /// end time: not known.
+    #[serde(deserialize_with = "nan::f64")]
     pub residual_velocity_m_s: f64,
     /// Last time the contact force was non-zero, if the projectile left the block (s).
+    #[serde(deserialize_with = "nan::present")]
     pub exit_time_s: Option<f64>,
     /// Largest deceleration along the axis (m/s^2).
+    #[serde(deserialize_with = "nan::f64")]
     pub peak_deceleration_m_s2: f64,
 }
 
 /// Damage statistics of the block at the output time.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, Default)]
 pub struct DamageMeasures {
     /// Volume fraction of cracked particles (D >= 0.9 or deleted).
+    #[serde(deserialize_with = "nan::f64")]
     pub damaged_fraction_1: f64,
     /// Volume-weighted mean damage.
+    #[serde(deserialize_with = "nan::f64")]
     pub mean_damage_1: f64,
     /// Cracked volume fraction per particle layer, front (impact face) to rear.
+    #[serde(deserialize_with = "nan::vec")]
     pub layer_damaged_fraction_1: Vec<f64>,
     /// Projected area of front-face columns that are cracked or ejected (m^2), and its diameter.
+    #[serde(deserialize_with = "nan::f64")]
     pub front_crater_area_m2: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub front_crater_diameter_m: f64,
     /// The same on the rear face (spall, scab).
+    #[serde(deserialize_with = "nan::f64")]
     pub rear_spall_area_m2: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub rear_spall_diameter_m: f64,
     /// Connected sets (6-neighbour lattice) of cracked particles with at least MIN_CRACK_PARTICLES.
     pub crack_count: usize,
@@ -81,16 +94,20 @@ pub struct DamageMeasures {
 }
 
 /// Everything `result.json` reports about one run besides the solver's own summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, Default)]
 pub struct Metrics {
+    #[serde(deserialize_with = "nan::present")]
     pub projectile: Option<ProjectileOutcome>,
     pub damage: DamageMeasures,
     pub symmetry: SymmetryIndices,
     /// The asymmetry index of the damage smoothed over the projectile's radius (`coarse_asymmetry_index`).
+    #[serde(deserialize_with = "nan::f64")]
     pub coarse_asymmetry_index: f64,
+    #[serde(deserialize_with = "nan::present")]
     pub angular_spectrum: Option<AngularSpectrum>,
     /// The damage field D at the output time on the lattice's cells, in cell order (see
     /// `lattice_counts`): each cell's particle, or on a turned lattice the particle nearest its site.
+    #[serde(deserialize_with = "nan::vec")]
     pub damage_field: Vec<f64>,
     /// Cells along x, y, z; cell (ix, iy, iz) is index ix + nx (iy + ny iz).
     pub lattice_counts: [usize; 3],

@@ -2,21 +2,30 @@
 //! A_g = Σ|D - D∘g| / Σ(D + D∘g) for each element g of the lattice's symmetry group, and the angular
 //! spectrum of the damage around the impact axis.
 
+use crate::record::nan;
 use crate::scene::Lattice;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A_g per group element (0: perfectly symmetric, 1: no overlap at all) and their mean. On a square
 /// plate the group is D4 (7 elements besides the identity); on a rectangular one D2 (3).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, Default)]
 pub struct SymmetryIndices {
+    #[serde(deserialize_with = "nan::f64")]
     pub mirror_x: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub mirror_y: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub rotation_180: f64,
+    #[serde(deserialize_with = "nan::present")]
     pub mirror_diagonal: Option<f64>,
+    #[serde(deserialize_with = "nan::present")]
     pub mirror_antidiagonal: Option<f64>,
+    #[serde(deserialize_with = "nan::present")]
     pub rotation_90: Option<f64>,
+    #[serde(deserialize_with = "nan::present")]
     pub rotation_270: Option<f64>,
     /// Mean of the elements above: the asymmetry index A.
+    #[serde(deserialize_with = "nan::f64")]
     pub asymmetry_index: f64,
 }
 
@@ -118,15 +127,21 @@ pub const ANGULAR_BINS: usize = 72;
 /// The damage around the impact axis in the annulus [d, 6d] (d the projectile diameter), all layers
 /// projected: the share of the profile's power (Fourier modes k >= 1) in the 4-fold modes
 /// (k = 0 mod 4) and in the lowest modes, and the radial cracks (peaks above 0.5 on the rear face).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct AngularSpectrum {
+    #[serde(deserialize_with = "nan::f64")]
     pub inner_radius_m: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub outer_radius_m: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub fourfold_fraction_1: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub mode1_fraction_1: f64,
+    #[serde(deserialize_with = "nan::f64")]
     pub mode2_fraction_1: f64,
     pub radial_crack_count: usize,
     /// Mean damage per angular bin, all layers, from the +x axis counter-clockwise.
+    #[serde(deserialize_with = "nan::vec")]
     pub profile: Vec<f64>,
 }
 

@@ -4,6 +4,7 @@
 
 pub mod frames;
 pub mod interrupt;
+pub mod job;
 pub mod log;
 pub mod memory;
 pub mod pool;

@@ -3,44 +3,17 @@
 //! campaign goes on. Every finished job is committed through the store as soon as it ends.
 
 use super::interrupt;
+use super::job::{self, JobRun};
 use crate::campaign::spec::Output;
 use crate::campaign::store::{JobStatus, Store};
 use crate::campaign::{Job, Plan};
-use crate::metrics::{self, Fate, Metrics};
-use crate::scene::Scene;
-use crate::solver::{RunSummary, Simulation, StopReason};
+use crate::metrics::Fate;
+use crate::record::{RunFailure, RunRecord};
 use rayon::prelude::*;
-use serde::Serialize;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-/// A job's result.json: the commit header first, then what the job was and what it gave.
-#[derive(Serialize)]
-struct JobResult<'a> {
-    job_id: &'a str,
-    plan_hash: &'a str,
-    index: usize,
-    status: JobStatus,
-    reason: Option<String>,
-    field: &'a str,
-    replicate: usize,
-    seed: u64,
-    seed_hex: String,
-    cell: &'a [(String, toml::Value)],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sample_point: Option<usize>,
-    #[serde(skip_serializing_if = "<[_]>::is_empty")]
-    sample: &'a [(String, toml::Value)],
-    /// The job whose run this result is (same physics key, see `plan::physics_key`); none when it ran.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    result_of: Option<&'a str>,
-    wall_time_s: f64,
-    summary: Option<&'a RunSummary>,
-    metrics: Option<&'a Metrics>,
-    scene: &'a toml::Table,
-}
 
 /// How one job ended, for the caller's count.
 #[derive(Clone, Debug)]
@@ -50,42 +23,20 @@ pub struct JobReport {
     pub reason: Option<String>,
 }
 
-/// A job's run: its summary, metrics and, when its frames were asked for and could not be written,
-/// why not.
-type Run = (RunSummary, Metrics, Option<String>);
-
-/// Runs a job; with `frames` (steps between frames, directory) the run writes its ParaView frames
-/// as it goes.
-fn simulate(
-    job: &Job,
-    campaign_path: &Path,
-    deadline: Option<f64>,
-    frames: Option<(u64, &Path)>,
-) -> Result<Run, String> {
-    let scene = job_scene(job, campaign_path)?;
-    let mut sim = Simulation::new(scene.setup()).map_err(|e| e.to_string())?;
-    let deadline = deadline.map(|s| Instant::now() + std::time::Duration::from_secs_f64(s));
-    let mut writer = frames.map(|(every, dir)| super::frames::FrameWriter::new(&scene, every, dir));
-    let summary = match &mut writer {
-        Some(Ok(w)) => sim.run_observed(Some(interrupt::flag()), deadline, &mut |s| w.observe(s)),
-        _ => sim.run_until(Some(interrupt::flag()), deadline),
-    };
-    let metrics = metrics::evaluate(&scene, &sim, &summary);
-    let frame_error = writer.and_then(|w| w.and_then(|w| w.finish(&sim)).err()).map(|e| format!("{e:#}"));
-    Ok((summary, metrics, frame_error))
-}
-
-/// A job's resolved scene, validated (errors name the campaign file).
-pub fn job_scene(job: &Job, campaign_path: &Path) -> Result<Scene, String> {
-    let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
-    Scene::parse(&text, campaign_path).map_err(|e| e.to_string())
-}
-
 /// What a pool of jobs did: a report per job that ended, and the first failure to write the store,
 /// after which no job started.
 pub struct Ran {
     pub reports: Vec<JobReport>,
     pub write_error: Option<String>,
+}
+
+/// A panic's message, as the failure records it.
+fn panic_message(panic: Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into())
 }
 
 /// Runs `pending` (in plan order as far as the pool allows), committing each as it ends. A job that
@@ -114,77 +65,35 @@ pub fn run_jobs(
             }
             let started = Instant::now();
             let frame_dir = store.job_dir(job).join("vtk");
-            let frames = output.vtk_every(job).map(|every| (every, frame_dir.as_path()));
-            let outcome = catch_unwind(AssertUnwindSafe(|| simulate(job, campaign_path, deadline_s, frames)))
-                .unwrap_or_else(|panic| {
-                    let message = panic
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                        .unwrap_or_else(|| "unknown panic".into());
-                    Err(format!("panic: {message}"))
-                });
+            let run_progress = progress.run(format!("job {} #{}", job.id, job.index));
+            let options = job::Options {
+                deadline_s,
+                frames: output.vtk_every(job).map(|every| (every, frame_dir.as_path())),
+                progress: Some(&run_progress),
+            };
+            let run = catch_unwind(AssertUnwindSafe(|| job::run(job, campaign_path, options)))
+                .unwrap_or_else(|panic| Err(RunFailure::Panic(panic_message(panic))));
+            drop(run_progress);
             let wall_time_s = started.elapsed().as_secs_f64();
-            // Interrupted in the run, or while its frames were written.
-            if outcome.as_ref().is_ok_and(|(s, _, f)| {
-                s.stop_reason == StopReason::Interrupted || (f.is_some() && interrupt::requested())
-            }) {
+            if job::interrupted(&run) {
                 super::log::line(&format!("job {} #{} interrupted: not committed", job.id, job.index));
                 return Vec::new();
             }
-            let (status, reason, summary, metrics) = match &outcome {
-                // The run's result is kept; the job fails so that `resume --retry-failed` writes the frames.
-                Ok((summary, metrics, Some(why))) => (
-                    JobStatus::Failed,
-                    Some(format!("cannot write its ParaView frames: {why}")),
-                    Some(summary),
-                    Some(metrics),
-                ),
-                Ok((summary, metrics, None)) => match &summary.stop_reason {
-                    StopReason::Deadline => (
-                        JobStatus::Failed,
-                        Some(format!("deadline: {:.1} s of wall time passed", deadline_s.unwrap_or(0.0))),
-                        Some(summary),
-                        Some(metrics),
-                    ),
-                    StopReason::Diverged(why) => {
-                        (JobStatus::Failed, Some(format!("diverged: {why}")), Some(summary), Some(metrics))
-                    }
-                    _ => (JobStatus::Ok, None, Some(summary), Some(metrics)),
-                },
-                Err(why) => (JobStatus::Failed, Some(why.clone()), None, None),
-            };
-            let (run_status, run_reason) = (status, reason);
             let mut reports = Vec::with_capacity(group.len());
             // The same files for every job of the group: built once.
-            let files: Vec<(&str, Vec<u8>)> = summary
-                .map(|s| ("history.csv", crate::export::history::history_csv(s).into_bytes()))
+            let files: Vec<(&str, Vec<u8>)> = run
+                .as_ref()
+                .ok()
+                .map(|r: &JobRun| ("history.csv", crate::export::history::history_csv(&r.summary).into_bytes()))
                 .into_iter()
                 .collect();
             for (k, &job) in group.iter().enumerate() {
-                let (status, reason) = (run_status, run_reason.clone());
+                // The first of the group ran; the others are its result, at no cost of their own.
                 let (result_of, wall_time_s) =
                     if k == 0 { (None, wall_time_s) } else { (Some(group[0].id.as_str()), 0.0) };
-                let result = JobResult {
-                    job_id: &job.id,
-                    plan_hash: &plan.hash,
-                    index: job.index,
-                    status,
-                    reason: reason.clone(),
-                    field: &job.field,
-                    replicate: job.replicate,
-                    seed: job.seed,
-                    seed_hex: format!("{:016x}", job.seed),
-                    cell: &job.cell,
-                    sample_point: job.sample_point,
-                    sample: &job.sample,
-                    result_of,
-                    wall_time_s,
-                    summary,
-                    metrics,
-                    scene: &job.scene,
-                };
-                let committed = serde_json::to_vec_pretty(&result)
+                let record = RunRecord::new(job, &plan.hash, job::outcome(&run, deadline_s, wall_time_s), result_of);
+                let (status, reason) = (record.status, record.failure.as_ref().map(RunFailure::describe));
+                let committed = serde_json::to_vec_pretty(&record)
                     .map_err(|e| e.to_string())
                     .and_then(|json| store.commit(job, &files, &json).map_err(|e| format!("{e:#}")));
                 let (status, reason) = match committed {
@@ -197,13 +106,15 @@ pub fn run_jobs(
                 let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
                 // Only what was computed: a failed job prints no velocity.
                 let residual =
-                    metrics.and_then(|m| m.projectile).filter(|_| status == JobStatus::Ok).map(|p| match p.outcome {
-                        Fate::Perforated => format!(", perforated, V_r {:.1} m/s", p.residual_velocity_m_s),
-                        Fate::Stopped => ", stopped in the target, V_r 0".to_string(),
-                        Fate::InsideAtEndTime => format!(
-                            ", still inside at the end time (moving at {:.1} m/s), V_r not known",
-                            p.final_axial_velocity_m_s
-                        ),
+                    record.metrics.as_ref().and_then(|m| m.projectile).filter(|_| status == JobStatus::Ok).map(|p| {
+                        match p.outcome {
+                            Fate::Perforated => format!(", perforated, V_r {:.1} m/s", p.residual_velocity_m_s),
+                            Fate::Stopped => ", stopped in the target, V_r 0".to_string(),
+                            Fate::InsideAtEndTime => format!(
+                                ", still inside at the end time (moving at {:.1} m/s), V_r not known",
+                                p.final_axial_velocity_m_s
+                            ),
+                        }
                     });
                 let took = match result_of {
                     None => format!("in {wall_time_s:.1} s"),

@@ -2,10 +2,10 @@
 //! numerical dissipation (viscosity, hourglass control) and the work done by prescribed boundaries.
 //! Sums are taken in particle order so that the ledger is bit-reproducible.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Energy terms at one instant (J).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyLedger {
     /// Kinetic energy of the particles.
     pub kinetic_j: f64,
@@ -30,7 +30,7 @@ pub struct EnergyLedger {
 /// The parts of the ledger's terms (J): where the energy taken from the projectile went. Not part of
 /// the balance, which the terms above close; `material_residual_j` is how far the material's own
 /// parts miss its internal energy.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyPartition {
     /// Elastic energy stored in the material now.
     pub strain_j: f64,

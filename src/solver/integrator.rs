@@ -17,7 +17,7 @@ use super::reference::{ReferencePairs, intact_bonds, shape_inverses, shape_matri
 use super::tensor::{Mat3, Vec3, dot, norm, scale, sub, symmetric_eigen};
 use super::tiles::PairTiles;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -58,10 +58,11 @@ pub enum SetupError {
 }
 
 /// Why a run stopped.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
 pub enum StopReason {
     /// Reached the scene's end time.
+    #[default]
     EndTime,
     /// The projectile left the block and stayed out of contact over the settling window; under
     /// `StopRule::DamageSettled` the damage also stopped changing, under `ResidualVelocity` the
@@ -79,15 +80,23 @@ pub enum StopReason {
 }
 
 impl StopReason {
-    /// As result.json names it (`kind`), with the detail: "end_time", "diverged: ...".
+    /// As result.json names it: "end_time", "diverged".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StopReason::EndTime => "end_time",
+            StopReason::ProjectileExited => "projectile_exited",
+            StopReason::ProjectileStopped => "projectile_stopped",
+            StopReason::Interrupted => "interrupted",
+            StopReason::Deadline => "deadline",
+            StopReason::Diverged(_) => "diverged",
+        }
+    }
+
+    /// The kind with the detail: "end_time", "diverged: ...".
     pub fn describe(&self) -> String {
         match self {
-            StopReason::EndTime => "end_time".into(),
-            StopReason::ProjectileExited => "projectile_exited".into(),
-            StopReason::ProjectileStopped => "projectile_stopped".into(),
-            StopReason::Interrupted => "interrupted".into(),
-            StopReason::Deadline => "deadline".into(),
             StopReason::Diverged(why) => format!("diverged: {why}"),
+            other => other.kind().into(),
         }
     }
 }
@@ -97,7 +106,7 @@ impl StopReason {
 pub const SETTLING_SAMPLES: usize = 10;
 
 /// One row of the time history.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct HistorySample {
     pub time_s: f64,
     pub step: u64,
@@ -107,11 +116,12 @@ pub struct HistorySample {
     pub momentum_kg_m_s: Vec3,
     /// max |v| over the particles (m/s).
     pub max_speed_m_s: f64,
+    #[serde(deserialize_with = "crate::record::nan::present")]
     pub projectile: Option<ProjectileSample>,
 }
 
 /// The projectile's state in a history row.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct ProjectileSample {
     pub tip_m: Vec3,
     pub velocity_m_s: Vec3,
@@ -131,7 +141,7 @@ struct ProjectileState {
 }
 
 /// Counts that describe the discretisation.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, Default)]
 pub struct Discretisation {
     pub particles: usize,
     pub directed_pairs: usize,
@@ -144,12 +154,13 @@ pub struct Discretisation {
 }
 
 /// What a finished run reports.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, Default)]
 pub struct RunSummary {
     pub stop_reason: StopReason,
     pub steps: u64,
     pub simulated_time_s: f64,
     pub wall_time_s: f64,
+    #[serde(deserialize_with = "crate::record::nan::f64")]
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub discretisation: Discretisation,
@@ -163,6 +174,7 @@ pub struct RunSummary {
     pub reference_updates: u64,
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
+    #[serde(deserialize_with = "crate::record::nan::f64")]
     pub max_relative_energy_error: f64,
     /// Where the steps' wall time went.
     pub phase_times: PhaseTimes,
@@ -171,7 +183,7 @@ pub struct RunSummary {
 
 /// Wall time of the parts of a step (s), summed over the run: where the solver's time goes
 /// (docs/PERFORMANCE.md). Timing only; nothing in the results depends on it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PhaseTimes {
     /// Bond updates (and the bonds of particles deleted in pass 1), with the shape matrices rebuilt
     /// where bonds changed.
@@ -187,7 +199,7 @@ pub struct PhaseTimes {
 }
 
 /// Particles deleted, by why (each particle counted once, under its first cause).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Deletions {
     /// det F below DET_F_MIN (crushed or inverted).
     pub det_f_low: usize,

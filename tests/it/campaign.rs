@@ -87,8 +87,9 @@ fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> 
         let path = entry.unwrap().path().join("result.json");
         let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         // Provenance, not results: which run a same-physics job's result came from depends on timing.
-        v.as_object_mut().unwrap().remove("wall_time_s");
-        v.as_object_mut().unwrap().remove("result_of");
+        for provenance in ["wall_time_s", "setup_wall_time_s", "result_of"] {
+            v.as_object_mut().unwrap().remove(provenance);
+        }
         let summary = v["summary"].as_object_mut().unwrap();
         for timing in ["wall_time_s", "particle_steps_per_s", "threads", "phase_times"] {
             summary.remove(timing);
@@ -179,7 +180,7 @@ fn a_diverging_job_fails_alone_with_its_reason() {
     let failed: Vec<_> = rows.values().filter(|r| r["status"] == "failed").collect();
     let ok: Vec<_> = rows.values().filter(|r| r["status"] == "ok").collect();
     assert_eq!((failed.len(), ok.len()), (1, 1));
-    assert!(failed[0]["reason"].as_str().unwrap().starts_with("diverged"), "{}", failed[0]["reason"]);
+    assert_eq!(failed[0]["failure"]["kind"], "diverged", "{}", failed[0]["failure"]);
     assert_eq!(failed[0]["scene"]["numerics"]["dt_safety"], 1.0);
     let status = heterosph().arg("status").arg(&out).output().unwrap();
     assert!(String::from_utf8_lossy(&status.stdout).contains("done 1  failed 1  pending 0  total 2"));
@@ -257,6 +258,33 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A bad run flag is refused by the parser, naming it, before anything is written: no plan, campaign
+/// copy or lock is left in the results directory.
+#[test]
+fn a_bad_run_flag_is_refused_before_the_results_directory_is_touched() {
+    let dir = temp_dir("bad-flags");
+    let path = quick_campaign(&dir, "bad-flags", "");
+    let out = dir.join("out");
+    for (flag, value) in
+        [("--job-deadline-s", "-1"), ("--job-deadline-s", "inf"), ("--threads", "0"), ("--memory", "lots")]
+    {
+        // `--flag=value`, so that the parser reads "-1" as the flag's value.
+        let run = heterosph()
+            .arg("submit")
+            .arg(format!("{flag}={value}"))
+            .arg("--out")
+            .arg(&out)
+            .arg(&path)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{flag} {value}: {stderr}");
+        assert!(stderr.contains(&format!("'{value}' for '{flag}")), "{flag} {value}: {stderr}");
+        assert!(!out.exists(), "{flag} {value} left {} behind", out.display());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_job_past_its_deadline_fails_with_that_reason() {
     let dir = temp_dir("deadline");
@@ -266,7 +294,7 @@ fn a_job_past_its_deadline_fails_with_that_reason() {
     assert_eq!(run.status.code(), Some(1));
     let rows = results_raw(&out);
     assert_eq!(rows.len(), 6);
-    assert!(rows.iter().all(|r| r["status"] == "failed" && r["reason"].as_str().unwrap().starts_with("deadline")));
+    assert!(rows.iter().all(|r| r["status"] == "failed" && r["failure"] == serde_json::json!({"kind": "deadline", "detail": 0.05})));
     // Every job failed and none is left to run: status and export say "failed" (1), not done.
     for command in ["status", "export"] {
         let code = heterosph()
@@ -383,7 +411,7 @@ fn corrupt_records_are_named_skipped_and_rerun() {
     let status = heterosph().arg("status").arg(&out).output().unwrap();
     let text = String::from_utf8_lossy(&status.stdout);
     assert!(text.contains("done 3  failed 0  pending 3  total 6"), "{text}");
-    for (k, why) in [(2, "is the record of job"), (4, "is ok but has no metrics"), (5, "does not parse")] {
+    for (k, why) in [(2, "is the record of job"), (4, "missing field `metrics`"), (5, "does not parse")] {
         let line = text.lines().find(|l| l.contains(&plan.jobs[k].id)).unwrap_or_else(|| panic!("job {k} in {text}"));
         assert!(line.starts_with("corrupt") && line.contains(why), "{line}");
     }

@@ -10,20 +10,28 @@ fn heterosph() -> Command {
 #[test]
 fn simulate_writes_result_and_history() {
     let out = std::env::temp_dir().join(format!("heterosph-cli-{}", std::process::id()));
-    let status = heterosph()
+    // Progress lines every 0.2 s (5 s by default) of the run's 10-15 s on 2 cores.
+    let run = heterosph()
+        .env("HETEROSPH_PROGRESS_S", "0.2")
         .args(["simulate", "--threads", "2", "--out"])
         .arg(&out)
         .arg(repo_path("campaigns/scenes/confined-wave.toml"))
-        .status()
+        .output()
         .unwrap();
-    assert_eq!(status.code(), Some(0));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(0), "{stderr}");
+    // Without a terminal, plain lines: simulated time of the end time, steps, rate and ETA.
+    let progress: Vec<&str> = stderr.lines().filter(|l| l.starts_with("confined-wave: t = ")).collect();
+    assert!(progress.len() >= 2, "{stderr}");
+    assert!(progress.iter().all(|l| l.contains(" of 40.0 us (") && l.contains(" steps/s, ETA ")), "{stderr}");
     let result: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
-    assert_eq!(result["stop_reason"]["kind"], "end_time");
-    assert_eq!(result["threads"], 2);
-    assert_eq!(result["discretisation"]["particles"], 3200);
-    assert!(result["steps"].as_u64().unwrap() > 100);
-    assert!(result["energy"]["kinetic_j"].as_f64().unwrap() > 0.0);
+    let summary = &result["summary"];
+    assert_eq!(summary["stop_reason"]["kind"], "end_time");
+    assert_eq!(summary["threads"], 2);
+    assert_eq!(summary["discretisation"]["particles"], 3200);
+    assert!(summary["steps"].as_u64().unwrap() > 100);
+    assert!(summary["energy"]["kinetic_j"].as_f64().unwrap() > 0.0);
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let mut lines = history.lines();
     assert!(lines.next().unwrap().starts_with("time_s,step,dt_s,kinetic_energy_j"));

@@ -13,6 +13,7 @@ mod kernel;
 mod metrics;
 mod neighbours;
 mod patch;
+mod record;
 mod report;
 mod sample;
 mod scene_files;

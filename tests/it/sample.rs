@@ -4,8 +4,12 @@
 
 use crate::support::repo_path;
 use heterosph::campaign::sample::{Sample, SampleFile};
+use heterosph::campaign::store::JobStatus;
 use heterosph::campaign::{Campaign, plan};
 use heterosph::export::summary;
+use heterosph::metrics::{Fate, Metrics, ProjectileOutcome};
+use heterosph::record::{Outcome, RunRecord};
+use heterosph::solver::RunSummary;
 use heterosph::stats::ks_two_sample_p;
 use std::path::{Path, PathBuf};
 
@@ -184,13 +188,31 @@ fn summary_has_a_column_per_sampled_key_and_stats_pool_the_points() {
     // Committed results written by hand: residual velocity = impact speed / 2.
     for job in &plan.jobs {
         let speed = job.scene["projectile"]["speed_m_s"].as_float().unwrap();
-        let result = serde_json::json!({
-            "job_id": job.id, "index": job.index, "plan_hash": plan.hash, "status": "ok", "wall_time_s": 1.0,
-            "metrics": { "projectile": { "residual_velocity_m_s": speed / 2.0 } },
-        });
+        let metrics = Metrics {
+            projectile: Some(ProjectileOutcome {
+                impact_velocity_m_s: speed,
+                outcome: Fate::Perforated,
+                final_axial_velocity_m_s: speed / 2.0,
+                perforated: true,
+                residual_velocity_m_s: speed / 2.0,
+                exit_time_s: None,
+                peak_deceleration_m_s2: 0.0,
+            }),
+            ..Metrics::default()
+        };
+        let summary = RunSummary::default();
+        let outcome = Outcome {
+            status: JobStatus::Ok,
+            failure: None,
+            wall_time_s: 1.0,
+            setup_wall_time_s: Some(0.1),
+            summary: Some(&summary),
+            metrics: Some(&metrics),
+        };
+        let record = RunRecord::new(job, &plan.hash, outcome, None);
         let job_dir = dir.join("jobs").join(&job.id);
         std::fs::create_dir_all(&job_dir).unwrap();
-        std::fs::write(job_dir.join("result.json"), result.to_string()).unwrap();
+        std::fs::write(job_dir.join("result.json"), serde_json::to_string(&record).unwrap()).unwrap();
     }
     let rows = summary::rows(&dir, &plan);
     let csv = summary::summary_csv(&rows);

@@ -137,8 +137,8 @@ fn simulate_frames_read_back_with_the_runs_times_and_final_damage() {
     assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
     let result: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
-    let steps = result["steps"].as_u64().unwrap();
-    let n = result["discretisation"]["particles"].as_u64().unwrap() as usize;
+    let steps = result["summary"]["steps"].as_u64().unwrap();
+    let n = result["summary"]["discretisation"]["particles"].as_u64().unwrap() as usize;
     assert_eq!(n, 45 * 45 * 5);
     let vtk_dir = out.join("vtk");
     let frames = read_pvd(&vtk_dir.join("particles.pvd"));
@@ -147,10 +147,10 @@ fn simulate_frames_read_back_with_the_runs_times_and_final_damage() {
     assert_eq!(frames.len(), expected.len(), "{frames:?}");
     assert_eq!(frames[0].0, 0.0);
     // The last frame's time is the run's end time, exactly ({:e} writes the shortest exact form).
-    assert_eq!(frames.last().unwrap().0, result["simulated_time_s"].as_f64().unwrap());
+    assert_eq!(frames.last().unwrap().0, result["summary"]["simulated_time_s"].as_f64().unwrap());
     assert!(frames.windows(2).all(|w| w[1].0 > w[0].0), "times must increase: {frames:?}");
     // Times of intermediate frames agree with the history rows of those steps, where there are any.
-    let history: Vec<(u64, f64)> = result["history"]
+    let history: Vec<(u64, f64)> = result["summary"]["history"]
         .as_array()
         .unwrap()
         .iter()
@@ -211,7 +211,7 @@ fn simulate_frames_read_back_with_the_runs_times_and_final_damage() {
     assert_eq!(body.polys, 2 * vtk::PROJECTILE_SEGMENTS * rings);
     assert_eq!(body.arrays["connectivity"].1.len(), 3 * body.polys);
     assert_eq!(body.arrays["velocity_m_s"].1.len(), 3 * body.points);
-    let tip = &result["history"].as_array().unwrap().last().unwrap()["projectile"]["tip_m"];
+    let tip = &result["summary"]["history"].as_array().unwrap().last().unwrap()["projectile"]["tip_m"];
     let points = &body.arrays["Points"].1;
     for a in 0..3 {
         assert!((points[a] - tip[a].as_f64().unwrap()).abs() < 1e-6, "tip component {a}");
@@ -227,7 +227,8 @@ fn vtk_every_zero_is_refused_with_the_flag_named() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--vtk-every 0: must be at least 1"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("'0' for '--vtk-every <N>': must be at least 1"), "{stderr}");
 }
 
 #[test]
