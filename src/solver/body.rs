@@ -71,7 +71,7 @@ pub struct Numerics {
     pub reference_update: f64,
 }
 
-/// How the bonds between particles separate (PHYSICS.md §1.9).
+/// How the bonds between particles separate (docs/MODEL.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Separation {

@@ -1,4 +1,4 @@
-//! Particle-particle contact (PHYSICS.md §1.10, the role of LAMMPS SMD's `smd/hertz`): debris and
+//! Particle-particle contact (docs/MODEL.md §4, the role of LAMMPS SMD's `smd/hertz`): debris and
 //! crack faces must not pass through the body. Without it a deleted particle flies through intact
 //! material as a ghost, and a rod drills a clean tunnel whose only resistance is the inertia of the
 //! particles it hits.

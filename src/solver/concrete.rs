@@ -1,4 +1,4 @@
-//! Concrete, "HJC plus crack band" (PHYSICS.md §2.3): the Holmquist-Johnson-Cook (1993) compaction
+//! Concrete, "HJC plus crack band" (docs/MODEL.md §2): the Holmquist-Johnson-Cook (1993) compaction
 //! equation of state, pressure-dependent strength with shear/compaction damage and radial return, and
 //! a Rankine crack band in tension regularised by the fracture energy and the particle size, with
 //! capped strain-rate factors. Pure per-particle update in the unrotated frame; no neighbours.
@@ -137,7 +137,7 @@ impl Concrete {
     }
 
     /// Unloading modulus after compaction to mu_max: K_e before crushing, K1 once fully dense,
-    /// interpolated in between (PHYSICS.md §2.3a).
+    /// interpolated in between (docs/MODEL.md §2).
     pub fn unloading_modulus(&self, mu_max: f64) -> f64 {
         let (mu_crush, mu_dense) = (self.crush_compression(), self.dense_compression());
         let phi = ((mu_max - mu_crush) / (mu_dense - mu_crush)).clamp(0.0, 1.0);

@@ -1,5 +1,5 @@
 //! Pass 2 of a step: the pair forces from the stress (first Piola-Kirchhoff), the artificial
-//! viscosity and the hourglass control. Every pair force is exactly antisymmetric (PHYSICS.md §1.5),
+//! viscosity and the hourglass control. Every pair force is exactly antisymmetric (docs/MODEL.md §1),
 //! so each pair is evaluated once, on the upper half of the rows (j > i), and added to i and
 //! subtracted from j: half the work of a gather over full rows, and momentum conserved to the last
 //! bit. Lattice bodies take the same pair forces in vector lanes instead (`tiles`). Does not integrate.
@@ -212,7 +212,7 @@ pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     let Separation { dx, r, inv_soft, inv_direction } = *separation;
     let vol_ij = input.volume[i] * input.volume[j] * bond;
 
-    // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (PHYSICS.md §1.5).
+    // Stress: f_i = -V_i V_j (P_i B_i + P_j B_j) g_ij (docs/MODEL.md §1).
     let (pi, pj) = (&input.pk1_corrected[i].0, &input.pk1_corrected[j].0);
     let g = [dw_over_r * dx0[0], dw_over_r * dx0[1], dw_over_r * dx0[2]];
     let mut total = [0.0; 3];

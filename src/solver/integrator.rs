@@ -589,7 +589,7 @@ impl Simulation {
             .sqrt()
     }
 
-    /// One velocity-Verlet step (PHYSICS.md §1.8). Returns the divergence if the new state is unphysical.
+    /// One velocity-Verlet step (docs/MODEL.md §1). Returns the divergence if the new state is unphysical.
     pub fn step(&mut self) -> Result<(), String> {
         let started = Instant::now();
         let result = self.advance();

@@ -10,7 +10,7 @@ use super::reference::PairRow;
 use super::tensor::{Mat3, Vec3, scale, sub};
 
 /// F_i = I + [-Σ_j s_ij V_j (u_j - u_i) ⊗ g_ij] B_i and Ḟ_i = [-Σ_j s_ij V_j (v_j - v_i) ⊗ g_ij] B_i
-/// (PHYSICS.md §1.3), s_ij the bond weights. Both are exact for affine fields whatever the positive
+/// (docs/MODEL.md §1), s_ij the bond weights. Both are exact for affine fields whatever the positive
 /// weights s_ij V_j, as long as B_i was built from the same weights.
 pub fn deformation_gradient(
     row: PairRow,

@@ -1,4 +1,4 @@
-//! Total-Lagrangian SPH for elastic solids, after LAMMPS SMD's TLSPH (PHYSICS.md §1): reference
+//! Total-Lagrangian SPH for elastic solids, after LAMMPS SMD's TLSPH (docs/MODEL.md §1-6): reference
 //! neighbour lists built once, kernel data and corrected-gradient shape matrices computed once, the
 //! deformation gradient and its rate, polar decomposition, an unrotated hypoelastic stress update,
 //! first Piola-Kirchhoff pair forces, artificial viscosity, Ganzenmüller hourglass control and
