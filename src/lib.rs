@@ -1,18 +1,24 @@
 //! heterosph: stochastic ensembles of total-Lagrangian SPH impact simulations on heterogeneous
 //! concrete (after Hušek et al., AiMT 2018).
 //!
-//! Data flow (docs: `../shared/docs/DESIGN.md`); the modules marked *later* arrive with their issues:
+//! Data flow (the commands and the results layout: README.md; the model: docs/MODEL.md):
 //!
 //! ```text
-//! scene file (TOML) -> scene::Scene::load     parse, validate once          [errors name file, key, expected]
-//!                   -> Scene::setup           lattice, weights, boundary sets
-//!                   -> solver::Simulation     TLSPH time loop -> RunSummary (history, energy, timings)
-//!                   -> metrics::evaluate      residual velocity, damage, cracks, symmetry
-//!                   -> cli::simulate          result.json, history.csv (atomic writes), damage.png (export)
-//! later: campaign (plan, store, resume), heterogeneity (mass fields), stats, export (polars)
+//! campaign file -> campaign::Campaign       grid, zip and [sample] points, replicates  (spec, sample)
+//!               -> campaign::Plan           jobs with stable ids and seeds              (plan, shard)
+//! scene file    -> scene::Scene             parse, validate once   [errors name file, key, expected]
+//!               -> Scene::setup             lattice and packing, heterogeneity field (heterogeneity),
+//!                                           masses or strengths, boundary sets, projectile
+//!               -> solver::Simulation       TLSPH time loop -> RunSummary (history, energy, timings)
+//!               -> metrics::evaluate        residual velocity, damage, cracks, symmetry
+//!               -> run::pool                the jobs on one rayon pool, each isolated; every finished
+//!                                           job committed by campaign::store (result.json, atomic)
+//!               -> export, stats            summary, stats and histories (CSV, Parquet), the report,
+//!                                           ParaView frames, the validation and convergence sections
 //! ```
 //!
-//! `run` holds the thread budget: one rayon pool per command, shared by the loops inside a run.
+//! `cli` has one file per command (`simulate` runs one scene without a campaign). `run` holds the
+//! thread budget: one rayon pool per command, shared by the jobs and the loops inside a job.
 
 pub mod campaign;
 pub mod cli;

@@ -1,4 +1,4 @@
-//! The results directory of a campaign (DESIGN.md "Results layout"): the campaign copy, the plan, the
+//! The results directory of a campaign (its layout: README.md): the campaign copy, the plan, the
 //! manifest, and one directory per job whose `result.json` is the commit point. Files are the truth:
 //! a job is done when its result.json is there, parses and carries the plan's hash. Every write is
 //! atomic (temporary file in the same directory, fsync, rename).

@@ -32,7 +32,7 @@ pub struct Args {
     memory: Option<u64>,
 }
 
-/// Provenance of a submit or resume (DESIGN.md "Results layout").
+/// Provenance of a submit or resume: `manifest.json` (the results layout: README.md).
 #[derive(Serialize)]
 struct Manifest {
     tool: &'static str,

@@ -1,6 +1,7 @@
 //! The campaign tables: `summary.csv` (one row per job, failed jobs included with their status and
 //! reason) and `stats.csv` (one row per group x metric), read from the committed result files.
-//! Units are in the column names. (Parquet, through polars, follows.)
+//! Units are in the column names. The same tables as Parquet are `parquet`'s (the default `parquet`
+//! feature).
 
 use crate::campaign::Plan;
 use crate::stats::{self, MetricStats, Outcome};

@@ -1,12 +1,14 @@
-//! Total-Lagrangian SPH for elastic solids, after LAMMPS SMD's TLSPH (docs/MODEL.md §1-6): reference
-//! neighbour lists built once, kernel data and corrected-gradient shape matrices computed once, the
-//! deformation gradient and its rate, polar decomposition, an unrotated hypoelastic stress update,
-//! first Piola-Kirchhoff pair forces, artificial viscosity, Ganzenmüller hourglass control and
-//! velocity-Verlet integration with an energy ledger.
+//! Total-Lagrangian SPH for solids, after LAMMPS SMD's TLSPH (docs/MODEL.md §1-6): reference
+//! neighbour lists, kernel data and corrected-gradient shape matrices computed once per reference
+//! configuration (at the start, and again where `reference_update` fires), the deformation gradient
+//! and its rate, polar decomposition, an unrotated stress update (linear elastic, or the concrete of
+//! `concrete`: HJC plus crack band), first Piola-Kirchhoff pair forces, artificial viscosity,
+//! Ganzenmüller hourglass control, bond separation, and velocity-Verlet integration with an energy
+//! ledger and the material's energy partition (`energy`).
 //!
 //! A rigid projectile (`projectile`) strikes the body through penalty contact; it translates only.
 //! Loose particles (deleted, or with a broken bond) touch each other and the body (`collision`).
-//! Not in scope here: files, campaigns, damage (later issues). Known approximations:
+//! Does not read files or know about campaigns (`scene` builds its `Setup`). Known approximations:
 //! hypoelastic (rate) stress, so large-strain cycles are not exactly path-independent; the hourglass
 //! force is not derived from a potential, so its work is booked in the ledger rather than conserved.
 

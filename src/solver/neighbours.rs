@@ -1,4 +1,5 @@
-//! Reference neighbour lists (built once, total-Lagrangian) in CSR layout, sorted by partner index.
+//! Reference neighbour lists (built once per reference configuration, total-Lagrangian) in CSR layout,
+//! sorted by partner index.
 //! Uses a uniform cell grid of cell size H. Does not evaluate kernels or forces.
 
 use super::tensor::{Vec3, dot, sub};

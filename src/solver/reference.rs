@@ -1,6 +1,7 @@
-//! Reference-configuration data, computed once per run (total-Lagrangian): per-pair kernel values and
-//! gradients, and the corrected-gradient shape matrices B_i = K_i^-1. Recomputed only for a particle
-//! whose bonds change. Does not advance anything in time.
+//! Reference-configuration data, computed once per reference configuration (total-Lagrangian; again
+//! at a reference update, docs/MODEL.md §1): per-pair kernel values and gradients, and the
+//! corrected-gradient shape matrices B_i = K_i^-1. B_i is recomputed for a particle whose bonds
+//! change. Does not advance anything in time.
 
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
