@@ -2,7 +2,7 @@
 //! campaigns/scenes/hard/: the same file with a 10 mm lattice, a 200 x 200 mm block and a short end
 //! time, a second or two each. Every case must end cleanly (end time or projectile exit) with a finite
 //! state, a bounded energy error and no particle faster than a physical bound; the elastic block
-//! thrown at a rigid wall must rebound whole. scripts/hard-cases.sh runs the full-size scenes.
+//! thrown at a rigid wall must rebound whole. scripts/reproduce/hard-cases.sh runs the full-size scenes.
 //! Each run prints one row of the table in docs/STABILITY.md.
 
 use crate::support::repo_path;

@@ -12,7 +12,7 @@ six rod diameters from the axis, counter-clockwise from +x), and from it
 - the share of the profile's power in the modes k = 0 mod 4 (`fourfold_fraction_1`);
 - the strongest bins, in degrees.
 
-Usage: scripts/crack-directions.py RESULT.json [RESULT.json ...]   (standard library only)"""
+Usage: scripts/reproduce/crack-directions.py RESULT.json [RESULT.json ...]   (standard library only)"""
 import json
 import math
 import sys

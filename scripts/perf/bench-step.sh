@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Times the solver's step on the paper's 90 x 90 x 10 lattice (81 000 particles, kappa 1.2) on 1 and 2
 # threads. Prints setup time, ms per step and particle-steps/s; record them in docs/PERFORMANCE.md.
-# Usage: scripts/bench-step.sh [PROFILE]   (PROFILE: release (default) or perf)
+# Usage: scripts/perf/bench-step.sh [PROFILE]   (PROFILE: release (default) or perf)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 profile=${1:-release}
 cargo build --profile "$profile" --locked --quiet
 bin=target/$profile/heterosph

@@ -5,9 +5,9 @@
 # estimate and the picture into docs/SPEED_VS_ERROR.md. Resumable: rerun it after an interruption
 # and only the missing runs run. About 90 min on 2 cores, most of it the 2.5 mm run (648,000
 # particles, 3 GB).
-# Usage: scripts/convergence.sh [--report-only]
+# Usage: scripts/reproduce/convergence.sh [--report-only]
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 # HETEROSPH_BIN=PATH runs that binary instead of building the release one.
 bin=${HETEROSPH_BIN:-target/release/heterosph}
 [ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet

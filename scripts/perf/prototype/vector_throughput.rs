@@ -1,7 +1,7 @@
 //! What one core of this machine can do, for docs/PERFORMANCE.md ("Known bounds"):
 //! the clock, from a chain of dependent integer adds (one a cycle), and the vector floating-point
 //! rate, from 14 independent chains of 4-wide (AVX2) and 8-wide (AVX-512) adds and multiplies, as
-//! many as the pipelines hold. Built and run by `scripts/vector-throughput.sh`. x86-64 only.
+//! many as the pipelines hold. Built and run by `scripts/perf/vector-throughput.sh`. x86-64 only.
 use std::arch::asm;
 use std::time::Instant;
 

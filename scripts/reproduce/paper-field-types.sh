@@ -3,9 +3,9 @@
 # pores of mass factor 1e-3; amplitude 0.9). Scenes are derived from campaigns/scenes/paper-target.toml
 # into results/field-types/, each run writes its result.json and damage.png beside its scene, and the
 # mass-factor maps go to results/field-types/fields/. About 3 min per run on 2 cores.
-# Usage: scripts/paper-field-types.sh [SEED [NAME]]   (NAME: run only that one)
+# Usage: scripts/reproduce/paper-field-types.sh [SEED [NAME]]   (NAME: run only that one)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 seed=${1:-1}
 out=results/field-types
 mkdir -p "$out"

@@ -3,12 +3,12 @@
 # run with the release binary into results/hard/NAME/, one at a time, then a markdown table of the
 # outcomes for docs/STABILITY.md. About 3 min per scene on 2 cores; the fast 10 mm variants are the
 # tests (`cargo test --release -- stability`).
-# Usage: scripts/hard-cases.sh [--table-only] [NAME...]
+# Usage: scripts/reproduce/hard-cases.sh [--table-only] [NAME...]
 #   --table-only  print the table of the runs already under results/hard/, running nothing
 # HARD_CASES_OUT=DIR puts the runs in DIR instead of results/hard; HARD_CASES_THREADS=N runs each
 # on N threads (default: all cores); HETEROSPH_BIN=PATH runs that binary instead of building one.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 out=${HARD_CASES_OUT:-results/hard}
 threads=()
 [ -n "${HARD_CASES_THREADS:-}" ] && threads=(--threads "$HARD_CASES_THREADS")

@@ -3,7 +3,7 @@
 # two end times and the counts differenced, so that the setup drops out. Instruction counts do not
 # depend on the machine's load, where timings here wander by up to 1.8x (docs/PERFORMANCE.md).
 # callgrind runs about 25 times slower than native: the paper target to 1.2 and 3.5 us takes ~1.5 min.
-# Usage: scripts/instruction-budget.sh BIN SCENE.toml [T1 T2]   (end times in s; default 1.2e-6 3.5e-6)
+# Usage: scripts/perf/instruction-budget.sh BIN SCENE.toml [T1 T2]   (end times in s; default 1.2e-6 3.5e-6)
 set -euo pipefail
 [ $# -ge 2 ] || { sed -n 's/^# Usage: //p' "$0" >&2; exit 2; }
 bin=$1 scene=$2 t1=${3:-1.2e-6} t2=${4:-3.5e-6}

@@ -9,9 +9,9 @@
 # docs/VALIDATION_ENSEMBLE.md. Interrupted, it resumes where it stopped. Cost on 2 cores (2026-12-16):
 # ~20 min for the sweep, ~25 min for the fine check, ~15 min for the scatter, ~50 min more for --full.
 # --compare-only writes the comparisons from what is committed, running nothing.
-# Usage: scripts/validate-hanchak.sh [--full] [--compare-only] [--threads N]
+# Usage: scripts/reproduce/validate-hanchak.sh [--full] [--compare-only] [--threads N]
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 compare_only=false
 full=false
 threads=$(nproc)

@@ -2,7 +2,7 @@
 # A/B timing on a noisy two-core machine: both binaries run the scene at once, one thread each,
 # pinned one per core, and swap cores every round, so that the core and the minute each saw are
 # shared. Prints each run's step rate and its phase times. Compare phases of the same round only.
-# Usage: scripts/ab-paired.sh OLD_BIN NEW_BIN SCENE.toml [ROUNDS]   (default 2 rounds)
+# Usage: scripts/perf/ab-paired.sh OLD_BIN NEW_BIN SCENE.toml [ROUNDS]   (default 2 rounds)
 set -euo pipefail
 old=$1 new=$2 scene=$3 rounds=${4:-2}
 work=$(mktemp -d -t heterosph-ab.XXXXXX)

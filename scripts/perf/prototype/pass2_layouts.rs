@@ -2,7 +2,7 @@
 // pass 2's three pair terms (stress, viscosity, hourglass) on the paper target's 90 x 90 x 10 lattice
 // with random state, one thread, in three layouts; it prints ms per pass, ns per pair and the
 // largest difference from layout A. Not part of the crate; run by
-// scripts/prototype-pass2-layouts.sh. Environment: XMID=1
+// scripts/perf/prototype-pass2-layouts.sh. Environment: XMID=1
 // numbers C's tiles with the slab width as the middle axis (span 470 instead of 1,810), AMID=1
 // renumbers A's particles in slabs (B is then skipped), REPS sets the passes timed (10).
 // (C) AoSoA across slabs: tile t holds particle t of each of 4 slabs; the layout solver::tiles took.

@@ -8,7 +8,7 @@ with Frew et al.'s (1998) strength coefficient, F = (pi d^2 / 4) (S f_c + N* rho
 S = 82.6 (f_c / 1 MPa)^-0.544, N* = (8 psi - 1) / (24 psi^2) for an ogive of calibre-radius-head psi,
 at the mean speed of the window.
 
-Usage: scripts/tunnel-force.py HISTORY.csv MASS_KG DIAMETER_M CRH THICKNESS_M FC_PA DENSITY_KG_M3
+Usage: scripts/reproduce/tunnel-force.py HISTORY.csv MASS_KG DIAMETER_M CRH THICKNESS_M FC_PA DENSITY_KG_M3
 (docs/VALIDATION.md: the Hanchak slab, 0.5 0.0254 3 0.178 48e6 2440). Standard library only."""
 import csv
 import math

@@ -3,7 +3,7 @@
 (`heterosph simulate SCENE --vtk-every N`), the particles within one spacing of the shank behind the
 nose, and those of the annulus out to 2.5 spacings, with how many are still part of the body.
 
-Usage: scripts/tunnel-debris.py VTK_DIR SPACING_M ROD_RADIUS_M CRH SLAB_TOP_M AXIS_X_M AXIS_Y_M STEP...
+Usage: scripts/reproduce/tunnel-debris.py VTK_DIR SPACING_M ROD_RADIUS_M CRH SLAB_TOP_M AXIS_X_M AXIS_Y_M STEP...
 (docs/VALIDATION.md: 12.7 mm Hanchak run at 434 m/s, frames 300 400 500 600).
 Standard library only: the frames' binary arrays are base64 with a UInt64 byte count."""
 import array, base64, math, re, struct, sys

@@ -4,10 +4,10 @@
 # steps), then one full paper-target run (concrete, contact, 300 us), then how the step cost grows with
 # the particle count (10 k to 650 k, 20 steps each) with the peak resident memory per particle.
 # Record the output in docs/PERFORMANCE.md with the date and the machine.
-# Usage: scripts/bench.sh [--quick | --scaling-only]   (--quick: skip the full run and the 650 k
+# Usage: scripts/perf/bench.sh [--quick | --scaling-only]   (--quick: skip the full run and the 650 k
 # lattice; --scaling-only: only the scaling)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 quick=${1:-}
 # HETEROSPH_BIN=PATH runs that binary instead of building the release one.
 bin=${HETEROSPH_BIN:-target/release/heterosph}

@@ -5,10 +5,10 @@
 # once as it is and once with one switch flipped, on one thread, every variant REPEAT times
 # interleaved (this machine drifts by 20-30 % within minutes, so only neighbours in time compare).
 # Prints one row per variant: the median ms/step and the change against the base rows.
-# Usage: scripts/module-costs.sh [REPEAT]   (default 2; HETEROSPH_BIN=PATH runs that binary,
+# Usage: scripts/perf/module-costs.sh [REPEAT]   (default 2; HETEROSPH_BIN=PATH runs that binary,
 # MODULE_COSTS_END_S=T simulates T seconds instead of 60e-6)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 repeat=${1:-2}
 bin=${HETEROSPH_BIN:-target/release/heterosph}
 [ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Prints a markdown table of the runs under a directory (each DIR/*/result.json), for docs/RESULTS.md.
-Usage: scripts/summarize-runs.py results/field-types"""
+Usage: scripts/reproduce/summarize-runs.py results/field-types"""
 import json
 import pathlib
 import sys

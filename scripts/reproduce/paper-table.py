@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Markdown tables of a campaign's statistics per field type, for docs/RESULTS.md.
 
-Usage: scripts/paper-table.py results/paper   (after `heterosph export results/paper --format csv`)
+Usage: scripts/reproduce/paper-table.py results/paper   (after `heterosph export results/paper --format csv`)
 Prints, per metric, mean ± std, the Student-t 95 % interval, the 5/50/95 % quantiles and the
 Mann-Whitney / KS p-values against the homogeneous jobs.
 """
