@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed against error on the paper target (issue 6): runs campaigns/convergence-paper.toml (five
+# Speed against error on the paper target (issue 6): runs campaigns/validation/convergence-paper.toml (five
 # spacings from 10 to 2.5 mm, three time-step factors, both kernels) as two one-thread shards at
 # once, so that each run's wall time is one core's cost, then writes the table, the Richardson
 # estimate and the picture into docs/SPEED_VS_ERROR.md. Resumable: rerun it after an interruption
@@ -11,7 +11,7 @@ cd "$(dirname "$0")/../.."
 # HETEROSPH_BIN=PATH runs that binary instead of building the release one.
 bin=${HETEROSPH_BIN:-target/release/heterosph}
 [ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
-campaign=campaigns/convergence-paper.toml
+campaign=campaigns/validation/convergence-paper.toml
 dir=results/convergence-paper
 if [ "${1:-}" != "--report-only" ]; then
   "$bin" submit "$campaign" --threads 1 --shard 0/2 &

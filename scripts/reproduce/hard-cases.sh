@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The hard cases of issue 6 at full size: every scene in campaigns/scenes/hard/ (or the NAMEs given)
+# The hard cases of issue 6 at full size: every scene in campaigns/hard/ (or the NAMEs given)
 # run with the release binary into results/hard/NAME/, one at a time, then a markdown table of the
 # outcomes for docs/STABILITY.md. About 3 min per scene on 2 cores; the fast 10 mm variants are the
 # tests (`cargo test --release -- stability`).
@@ -16,14 +16,14 @@ table_only=false
 if [ "${1:-}" = "--table-only" ]; then table_only=true; shift; fi
 names=("$@")
 if [ ${#names[@]} -eq 0 ]; then
-  for f in campaigns/scenes/hard/*.toml; do names+=("$(basename "$f" .toml)"); done
+  for f in campaigns/hard/*.toml; do names+=("$(basename "$f" .toml)"); done
 fi
 if ! $table_only; then
   bin=${HETEROSPH_BIN:-target/release/heterosph}
   [ -n "${HETEROSPH_BIN:-}" ] || cargo build --release --locked --quiet
   mkdir -p "$out"
   for name in "${names[@]}"; do
-    scene=campaigns/scenes/hard/$name.toml
+    scene=campaigns/hard/$name.toml
     [ -f "$scene" ] || { echo "no scene $scene" >&2; exit 2; }
     # A run that diverges still writes its result.json (the reason is recorded there); go on.
     "$bin" simulate "$scene" "${threads[@]}" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Validation against Hanchak et al. (1992), issue 9. Runs the homogeneous sweep
-# campaigns/hanchak1992-sweep.toml (7 striking velocities at 8.9 mm, the model of record), the finer
-# convergence check campaigns/hanchak1992-fine.toml (7.12 mm) and the 4-seed scatter at 434 m/s
-# campaigns/hanchak1992-scatter.toml, then writes the comparison into docs/VALIDATION.md (between its
+# campaigns/validation/hanchak1992-sweep.toml (7 striking velocities at 8.9 mm, the model of record), the finer
+# convergence check campaigns/validation/hanchak1992-fine.toml (7.12 mm) and the 4-seed scatter at 434 m/s
+# campaigns/validation/hanchak1992-scatter.toml, then writes the comparison into docs/VALIDATION.md (between its
 # markers) and docs/images/validation-hanchak1992.png. --full also runs the ensemble
-# campaigns/hanchak1992.toml (12.7 mm; homogeneous and a random field x 8 seeds at every velocity, 63
+# campaigns/validation/hanchak1992.toml (12.7 mm; homogeneous and a random field x 8 seeds at every velocity, 63
 # simulations) and writes its comparison, with the 8.9 mm sweep as the finer run, into
 # docs/VALIDATION_ENSEMBLE.md. Interrupted, it resumes where it stopped. Cost on 2 cores (2026-12-16):
 # ~20 min for the sweep, ~25 min for the fine check, ~15 min for the scatter, ~50 min more for --full.
@@ -31,7 +31,7 @@ if ! $compare_only; then
   campaigns="hanchak1992-sweep hanchak1992-fine hanchak1992-scatter"
   $full && campaigns="$campaigns hanchak1992"
   for campaign in $campaigns; do
-    $bin submit "campaigns/$campaign.toml" --threads "$threads" || true
+    $bin submit "campaigns/validation/$campaign.toml" --threads "$threads" || true
   done
 fi
 $bin validate results/hanchak1992-sweep --convergence results/hanchak1992-fine \

@@ -1,5 +1,5 @@
 //! The hard cases of issue 6 (numerical stability), as fast variants of the full-size scenes in
-//! campaigns/scenes/hard/: the same file with a 10 mm lattice, a 200 x 200 mm block and a short end
+//! campaigns/hard/: the same file with a 10 mm lattice, a 200 x 200 mm block and a short end
 //! time, a second or two each. Every case must end cleanly (end time or projectile exit) with a finite
 //! state, a bounded energy error and no particle faster than a physical bound; the elastic block
 //! thrown at a rigid wall must rebound whole. scripts/reproduce/hard-cases.sh runs the full-size scenes.
@@ -28,7 +28,7 @@ fn fast_variant(name: &str, lateral: f64, depth: usize, end_time: f64) -> Scene 
 }
 
 fn hard_scene_file(name: &str) -> SceneFile {
-    let path = repo_path(&format!("campaigns/scenes/hard/{name}.toml"));
+    let path = repo_path(&format!("campaigns/hard/{name}.toml"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -326,7 +326,7 @@ fn weighted_mean(values: &[Vec3], mass: &[f64], total_mass: f64) -> Vec3 {
 
 #[test]
 fn full_size_hard_scenes_validate() {
-    let dir = repo_path("campaigns/scenes/hard");
+    let dir = repo_path("campaigns/hard");
     let mut names = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
