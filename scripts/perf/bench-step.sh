@@ -11,4 +11,4 @@ for threads in 1 2; do
   "$bin" simulate campaigns/scenes/paper-lattice-elastic.toml --threads "$threads" --out "results/bench-step-$threads" 2>&1 |
     grep 'steps to'
 done
-echo "reference: a naive loop does ~0.4e6 particle-steps/s per core here (213 ms/step, PHYSICS.md §6.3)"
+echo "reference: a naive loop does ~0.4e6 particle-steps/s per core here (213 ms/step, measured before the solver was written)"

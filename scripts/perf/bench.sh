@@ -23,7 +23,7 @@ for threads in 1 2; do
   echo -n "threads $threads: "
   "$bin" simulate campaigns/scenes/paper-lattice-elastic.toml --threads "$threads" --out "$work/step-$threads" 2>&1 | rate
 done
-echo "reference: a naive loop does ~0.4e6 particle-steps/s per core here (213 ms/step, PHYSICS.md §6.3)"
+echo "reference: a naive loop does ~0.4e6 particle-steps/s per core here (213 ms/step, measured before the solver was written)"
 
 if [ "$quick" != "--quick" ]; then
   echo "== one paper-target run (concrete, contact, 300 us)"

@@ -1,4 +1,4 @@
-//! Material-point tests of the concrete model, without SPH (PHYSICS.md §2.3): the crack band
+//! Material-point tests of the concrete model, without SPH (docs/MODEL.md §2): the crack band
 //! dissipates G_F per unit area whatever the particle size, uniaxial compression peaks at f_c, and
 //! hydrostatic compression follows the EOS branches.
 

@@ -1,5 +1,5 @@
 //! The rigid projectile and its penalty contact: exact signed distances of the nose shapes, momentum
-//! exchanged to round-off, and the Hertz impact of a sphere on an elastic block (PHYSICS.md §3.4).
+//! exchanged to round-off, and the Hertz impact of a sphere on an elastic block.
 
 use crate::support::{PAPER_CONCRETE, repo_path, scene};
 use heterosph::scene::Scene;

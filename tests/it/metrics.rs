@@ -134,8 +134,8 @@ fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_dam
         share(p.fragment_kinetic_j)
     );
     // The numerical dissipation stays a small share of what the concrete takes on a plastic case:
-    // 5 % each, the bound of the hourglass energy above which hourglassing dominates (PHYSICS.md
-    // §5.5); the viscosity acts on approaching pairs only, limited as in LAMMPS SMD.
+    // 5 % each, the bound of the hourglass energy above which hourglassing dominates (docs/MODEL.md
+    // §6, gates); the viscosity acts on approaching pairs only, limited as in LAMMPS SMD.
     assert!(
         share(e.hourglass_j) < 0.05 && share(e.viscous_j) < 0.05,
         "hourglass {}, viscous {}",
@@ -220,7 +220,7 @@ fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
             "never" => assert_eq!(broken, 0),
             _ => assert!(broken > 0, "{separation}: no bond cut"),
         }
-        // PHYSICS.md §5.5's gate.
+        // The energy gate of docs/MODEL.md §6.
         assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
     }
 }
@@ -242,7 +242,7 @@ fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry()
     );
     assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
     assert!(m.projectile.unwrap().perforated);
-    // PHYSICS.md §5.5's gate.
+    // The energy gate of docs/MODEL.md §6.
     assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
     // The packing reached the solver: the regular plate keeps its D4 symmetry to round-off (< 1e-6,
     // as above), the jittered one cracks along its own weak paths (0.21 measured; 0.01 is far above
@@ -265,6 +265,6 @@ fn a_turned_lattice_perforates_with_a_closed_balance() {
     );
     assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
     assert!(m.projectile.unwrap().perforated);
-    // PHYSICS.md §5.5's gate.
+    // The energy gate of docs/MODEL.md §6.
     assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
 }

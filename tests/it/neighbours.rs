@@ -1,4 +1,4 @@
-//! Reference neighbour lists against a naive O(n^2) search, and the lattice counts of PHYSICS.md §1.2.
+//! Reference neighbour lists against a naive O(n^2) search, and the lattice counts of docs/MODEL.md §1.
 
 use heterosph::solver::neighbours::NeighbourList;
 use heterosph::solver::tensor::Vec3;
@@ -61,7 +61,7 @@ fn paper_lattice_has_the_expected_neighbour_counts() {
             }
         }
     }
-    assert_eq!(list.partners.len() as i64, expected, "directed pairs (PHYSICS.md §1.2: 4.09 M)");
+    assert_eq!(list.partners.len() as i64, expected, "directed pairs (4.09 M)");
     assert_eq!((list.mean_count() * 10.0).round() / 10.0, 50.4);
 }
 

@@ -1,5 +1,5 @@
 //! Patch tests: the corrected deformation gradient and its rate are exact for affine fields whatever
-//! the particle volumes and positions (PHYSICS.md §1.3), which the paper's weight heterogeneity and
+//! the particle volumes and positions (docs/MODEL.md §1), which the paper's weight heterogeneity and
 //! the jittered packings rely on.
 
 use heterosph::lattice::{Lattice, Packing};

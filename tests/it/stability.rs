@@ -14,7 +14,7 @@ use heterosph::solver::{RunSummary, SetupError, Simulation, StopReason};
 /// The fast lattice: 10 mm, as the coarse paper-target test; the 25.4 mm projectile is 2.5 spacings across.
 const SPACING: f64 = 0.01;
 
-/// PHYSICS.md §5.5's gate on |ΔE| / E0. The paper target closes to 0.36 % of E0 and its heterogeneous
+/// The energy gate on |ΔE| / E0 (docs/MODEL.md §6). The paper target closes to 0.36 % of E0 and its heterogeneous
 /// variants to 0.23-0.26 % (docs/RESULTS.md); hard cases may use more of the gate, since each deleted
 /// particle and broken bond releases stored strain energy that the ledger does not book, and these
 /// cases delete more. A run beyond 2 % is not stable, whatever else it does.
@@ -221,8 +221,8 @@ fn strong_concrete_with_the_papers_fracture_energy_is_refused_at_setup() {
     }
 }
 
-/// The tensile-instability check (PHYSICS.md §3.4's colliding rings, in the form this solver can
-/// pose): a free elastic block at 200 m/s into a rigid wall 1000 times its mass.
+/// The tensile-instability check (after the colliding rubber rings of LAMMPS SMD's
+/// `rubber_rings_3d` example, in the form this solver can pose): a free elastic block at 200 m/s into a rigid wall 1000 times its mass.
 #[test]
 fn elastic_block_rebounds_from_a_rigid_wall_without_numerical_fracture() {
     let name = "elastic-rebound";
