@@ -26,7 +26,7 @@ pub struct Args {
     shard: Option<Shard>,
 }
 
-/// Provenance of a submit or resume (DESIGN.md "Results layout").
+/// Provenance of a submit or resume: `manifest.json` (the results layout: README.md).
 #[derive(Serialize)]
 struct Manifest {
     tool: &'static str,

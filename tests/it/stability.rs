@@ -1,8 +1,8 @@
 //! The hard cases of issue 6 (numerical stability), as fast variants of the full-size scenes in
-//! campaigns/scenes/hard/: the same file with a 10 mm lattice, a 200 x 200 mm block and a short end
+//! campaigns/hard/: the same file with a 10 mm lattice, a 200 x 200 mm block and a short end
 //! time, a second or two each. Every case must end cleanly (end time or projectile exit) with a finite
 //! state, a bounded energy error and no particle faster than a physical bound; the elastic block
-//! thrown at a rigid wall must rebound whole. scripts/hard-cases.sh runs the full-size scenes.
+//! thrown at a rigid wall must rebound whole. scripts/reproduce/hard-cases.sh runs the full-size scenes.
 //! Each run prints one row of the table in docs/STABILITY.md.
 
 use crate::support::repo_path;
@@ -14,7 +14,7 @@ use heterosph::solver::{RunSummary, SetupError, Simulation, StopReason};
 /// The fast lattice: 10 mm, as the coarse paper-target test; the 25.4 mm projectile is 2.5 spacings across.
 const SPACING: f64 = 0.01;
 
-/// PHYSICS.md §5.5's gate on |ΔE| / E0. The paper target closes to 0.36 % of E0 and its heterogeneous
+/// The energy gate on |ΔE| / E0 (docs/MODEL.md §6). The paper target closes to 0.36 % of E0 and its heterogeneous
 /// variants to 0.23-0.26 % (docs/RESULTS.md); hard cases may use more of the gate, since each deleted
 /// particle and broken bond releases stored strain energy that the ledger does not book, and these
 /// cases delete more. A run beyond 2 % is not stable, whatever else it does.
@@ -28,7 +28,7 @@ fn fast_variant(name: &str, lateral: f64, depth: usize, end_time: f64) -> Scene 
 }
 
 fn hard_scene_file(name: &str) -> SceneFile {
-    let path = repo_path(&format!("campaigns/scenes/hard/{name}.toml"));
+    let path = repo_path(&format!("campaigns/hard/{name}.toml"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -221,8 +221,8 @@ fn strong_concrete_with_the_papers_fracture_energy_is_refused_at_setup() {
     }
 }
 
-/// The tensile-instability check (PHYSICS.md §3.4's colliding rings, in the form this solver can
-/// pose): a free elastic block at 200 m/s into a rigid wall 1000 times its mass.
+/// The tensile-instability check (after the colliding rubber rings of LAMMPS SMD's
+/// `rubber_rings_3d` example, in the form this solver can pose): a free elastic block at 200 m/s into a rigid wall 1000 times its mass.
 #[test]
 fn elastic_block_rebounds_from_a_rigid_wall_without_numerical_fracture() {
     let name = "elastic-rebound";
@@ -326,7 +326,7 @@ fn weighted_mean(values: &[Vec3], mass: &[f64], total_mass: f64) -> Vec3 {
 
 #[test]
 fn full_size_hard_scenes_validate() {
-    let dir = repo_path("campaigns/scenes/hard");
+    let dir = repo_path("campaigns/hard");
     let mut names = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
