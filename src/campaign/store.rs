@@ -1,7 +1,7 @@
 //! The results directory of a campaign (its layout: README.md): the campaign copy, the plan, the
 //! manifest, and one directory per job whose `result.json` is the commit point. Files are the truth:
 //! a job is done when its result.json is there, parses and carries the plan's hash. Every write is
-//! atomic (temporary file in the same directory, fsync, rename).
+//! atomic and durable (temporary file in the same directory, fsync, rename, fsync of the directory).
 
 use super::plan::{Job, Plan};
 use super::shard::Shard;
@@ -17,20 +17,39 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// sees the old file or the whole new one, never a part. The temporary name is unique to the process
 /// and the call, so concurrent writers (shards on a shared filesystem) never share one.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomically_with(path, |tmp| write_synced(tmp, bytes))
+    write_atomically_with(path, |tmp| {
+        std::fs::write(tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))
+    })
 }
 
 /// Writes `path` through `write` on a temporary file beside it, then renames it into place; the
-/// temporary file is removed if anything fails (a full disk leaves nothing behind).
+/// temporary file is removed if anything fails (a full disk leaves nothing behind). Durable once it
+/// returns: the file's bytes are synced before the rename (whoever wrote them: polars, the PNG
+/// encoder), and the directory after it, so that a crash or a power cut cannot leave the new name
+/// pointing at an empty file, or lose a committed job.
 pub fn write_atomically_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let tmp = temporary_name(path);
-    let written = write(&tmp).and_then(|()| {
+    let written = write(&tmp).and_then(|()| sync(&tmp)).and_then(|()| {
         std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
     });
     if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    written
+    written.and_then(|()| sync_directory_of(path))
+}
+
+/// Syncs a file's bytes to the disk.
+fn sync(path: &Path) -> Result<()> {
+    File::open(path).and_then(|f| f.sync_all()).with_context(|| format!("cannot sync {}", path.display()))
+}
+
+/// Syncs the directory that holds `path`, so that a rename or a link into it survives a crash.
+fn sync_directory_of(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    File::open(dir).and_then(|d| d.sync_all()).with_context(|| format!("cannot sync the directory {}", dir.display()))
 }
 
 /// Writes `path` only if it does not exist yet, atomically and race-free: the whole file is written
@@ -41,7 +60,7 @@ pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
     let linked = std::fs::hard_link(&tmp, path);
     let _ = std::fs::remove_file(&tmp);
     match linked {
-        Ok(()) => Ok(true),
+        Ok(()) => sync_directory_of(path).map(|()| true),
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
         Err(e) => Err(e).with_context(|| format!("cannot link {} to {}", tmp.display(), path.display())),
     }

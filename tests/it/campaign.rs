@@ -20,6 +20,23 @@ fn quick_campaign(dir: &Path, name: &str, extra: &str) -> PathBuf {
     path
 }
 
+/// The quick campaign with its random jobs (2 and 3) slow on purpose: 4x the end time, a few seconds
+/// each, against about a second for the others. A signal sent once the homogeneous jobs (0 and 1, one
+/// simulation) are committed lands while job 2 runs however fast the solver gets, so the tests of
+/// interruption know what was committed (0 and 1) and that a running job was stopped.
+fn campaign_slow_after_the_first(dir: &Path, name: &str) -> PathBuf {
+    let scene = repo_path("campaigns/scenes/paper-target.toml");
+    let text = format!(
+        "name = \"{name}\"\nmaster_seed = 7\nreplicates = 2\nscene = {:?}\n[set]\n\"block.spacing_m\" = 0.01\n\
+         \"heterogeneity.distribution\" = \"uniform\"\n\"heterogeneity.amplitude\" = 0.2\n\
+         [zip]\nfield = [\"homogeneous\", \"random\", \"depth_projection\"]\n\"numerics.end_time_s\" = [5e-5, 2e-4, 5e-5]\n",
+        scene.display().to_string()
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 #[test]
 fn plan_expands_as_a_product_with_stable_ids_and_common_seeds() {
     let dir = temp_dir("plan");
@@ -102,7 +119,7 @@ fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> 
 #[test]
 fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on_other_threads() {
     let dir = temp_dir("resume");
-    let path = quick_campaign(&dir, "resume", "");
+    let path = campaign_slow_after_the_first(&dir, "resume");
     let (killed, whole) = (dir.join("killed"), dir.join("whole"));
     let mut child = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&killed).arg(&path).spawn().unwrap();
     // Wait for two committed jobs, then SIGKILL mid-campaign.
@@ -114,7 +131,8 @@ fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on
     child.kill().unwrap();
     child.wait().unwrap();
     let before = results(&killed);
-    assert!(before.len() >= 2 && before.len() < 6, "killed after {} jobs", before.len());
+    // Killed while the slow job 2 ran: the homogeneous pair was committed, nothing else.
+    assert_eq!(before.len(), 2, "killed after {} jobs", before.len());
     let status = heterosph().arg("status").arg(&killed).output().unwrap();
     assert_eq!(status.status.code(), Some(3), "pending jobs remain: incomplete");
     assert!(String::from_utf8_lossy(&status.stdout).contains(&format!("done {}", before.len())));
@@ -229,7 +247,7 @@ fn shipped_campaigns_plan() {
 #[test]
 fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     let dir = temp_dir("sigterm");
-    let path = quick_campaign(&dir, "sigterm", "");
+    let path = campaign_slow_after_the_first(&dir, "sigterm");
     let out = dir.join("out");
     let child = heterosph().args(["submit", "--threads", "1", "--out"]).arg(&out).arg(&path).spawn().unwrap();
     let started = std::time::Instant::now();
@@ -242,8 +260,8 @@ fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     let output = child.wait_with_output().unwrap();
     // It exits by itself, as incomplete, saying what is left.
     assert_eq!(output.status.code(), Some(3), "{}", String::from_utf8_lossy(&output.stderr));
-    let done = committed_jobs(&out);
-    assert!(done < 6, "all jobs ran despite SIGTERM");
+    // The signal landed while the slow job 2 ran: it stopped uncommitted, and the pair before it stays.
+    assert_eq!(committed_jobs(&out), 2, "committed after SIGTERM");
     // Nothing half-written: no temporary files, and every job directory that exists is committed.
     for entry in std::fs::read_dir(out.join("jobs")).unwrap() {
         let job = entry.unwrap().path();

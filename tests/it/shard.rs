@@ -99,14 +99,16 @@ fn n_concurrent_shards_run_every_job_exactly_once() {
 #[test]
 fn sigterm_stops_a_shard_cleanly_and_the_same_shard_finishes_only_its_missing_jobs() {
     let dir = temp_dir("shard-sigterm");
-    // Six coarse paper-target jobs, about a second each; shard 0/2 holds jobs 0, 2, 4.
+    // Six coarse paper-target jobs, about a second each but jobs 2 and 3, slow on purpose (4x the end
+    // time): shard 0/2 holds jobs 0, 2, 4, so a signal sent once job 0 is committed lands while job 2
+    // runs, however fast the solver gets.
     let scene = repo_path("campaigns/scenes/paper-target.toml");
     let path = dir.join("term.toml");
     std::fs::write(
         &path,
         format!(
             "name = \"term\"\nreplicates = 2\nscene = {:?}\n[set]\n\"block.spacing_m\" = 0.01\n\
-             \"numerics.end_time_s\" = 5e-5\n[grid]\n\"projectile.speed_m_s\" = [400.0, 500.0, 600.0]\n",
+             [zip]\n\"projectile.speed_m_s\" = [400.0, 500.0, 600.0]\n\"numerics.end_time_s\" = [5e-5, 2e-4, 5e-5]\n",
             scene.display().to_string()
         ),
     )
@@ -129,7 +131,7 @@ fn sigterm_stops_a_shard_cleanly_and_the_same_shard_finishes_only_its_missing_jo
     assert_eq!(output.status.code(), Some(3), "interrupted: incomplete; {stderr}");
     assert!(stderr.contains("submit --shard 0/2` finishes them"), "{stderr}");
     let done = committed_indices(&out);
-    assert!(done.len() < 3 && done.iter().all(|i| i % 2 == 0), "committed after SIGTERM: {done:?}");
+    assert_eq!(done, [0].into(), "committed after SIGTERM");
     // Nothing half-written: no temporary files anywhere, every job directory committed.
     for entry in std::fs::read_dir(out.join("jobs")).unwrap() {
         let job = entry.unwrap().path();
