@@ -1,7 +1,7 @@
 //! The scene file as written (TOML, unknown keys rejected, units in the key names). Only the shape
 //! of the file: `scene::Scene::try_from` validates it once.
 
-use crate::solver::{KernelKind, Separation, StopRule};
+use crate::solver::{KernelKind, PairLayoutChoice, Separation, StopRule};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -158,6 +158,10 @@ pub struct NumericsFile {
     /// (default 1; 0 keeps the initial reference: a pure total-Lagrangian run).
     #[serde(default = "default_reference_update")]
     pub reference_update: f64,
+    /// How the solver lays out the pairs: "auto" (default; the vector lanes where the body is a
+    /// lattice) or "rows" (the plain scalar path, whatever the body).
+    #[serde(default)]
+    pub pair_layout: PairLayoutChoice,
 }
 
 fn default_kappa() -> f64 {

@@ -472,5 +472,6 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
         stop: n.stop,
         separation: n.separation,
         reference_update: n.reference_update,
+        pair_layout: n.pair_layout,
     })
 }

@@ -3,6 +3,7 @@
 
 use super::collision::CollisionLaw;
 use super::kernel::KernelKind;
+use super::layout::PairLayoutChoice;
 use super::material::Material;
 use super::projectile::{ContactLaw, Projectile};
 use super::tensor::Vec3;
@@ -69,6 +70,9 @@ pub struct Numerics {
     /// supports H, (r - r0) / H (LAMMPS SMD's `*UPDATE_PAIRWISE`; docs/MODEL.md §1); 0 keeps the
     /// initial one (default 1).
     pub reference_update: f64,
+    /// How the pairs are laid out: "auto" (default; the vector lanes where the body is a lattice) or
+    /// "rows" (the scalar path whatever the body). Same physics; the sums' order differs (`layout`).
+    pub pair_layout: PairLayoutChoice,
 }
 
 /// How the bonds between particles separate (docs/MODEL.md §3).

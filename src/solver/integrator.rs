@@ -10,6 +10,7 @@ use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
 use super::kinematics::lanes::{LANES, PointInputs, update_material_points};
 use super::kinematics::{MaterialPoint, gradient_sums};
+use super::layout::{self, PairLayout};
 use super::material::Material;
 use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
@@ -172,6 +173,10 @@ pub struct RunSummary {
     pub broken_bonds: usize,
     /// How often the reference configuration was updated (docs/MODEL.md §1).
     pub reference_updates: u64,
+    /// How the pairs were laid out (`solver::layout`), and why the last reference configuration took
+    /// its layout.
+    pub pair_layout: PairLayout,
+    pub pair_layout_why: String,
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
     #[serde(deserialize_with = "crate::record::nan::f64")]
@@ -247,6 +252,9 @@ pub struct Simulation {
     cut_distance: BTreeMap<(u32, u32), f64>,
     /// Both passes' pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows.
     tiles: Option<PairTiles>,
+    /// The layout so far, over the reference configurations, and why the current one has its own.
+    pair_layout: PairLayout,
+    pair_layout_why: String,
     /// Per particle: its bond row changed since the lanes last read it.
     stale_bond_rows: Vec<bool>,
     /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
@@ -329,7 +337,7 @@ impl Simulation {
         let bonds = intact_bonds(&pairs);
         // The lanes read a pair's bond weight from either of its rows: every bond update keeps the
         // two rows equal (`rebuild_shape_inverses` cuts a degenerate particle's bonds at once).
-        let tiles = PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume);
+        let layout = layout::choose(numerics.pair_layout, &pairs, body.spacing, &body.mass, &body.volume);
         let shape_inverse = shape_inverses(&pairs, &bonds, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
         let mut fastest = body
@@ -419,7 +427,9 @@ impl Simulation {
             pairs,
             reference_updates: 0,
             shape_inverse,
-            tiles,
+            tiles: layout.tiles,
+            pair_layout: layout.layout,
+            pair_layout_why: layout.why,
             stale_bond_rows: vec![true; n],
             cut_distance: BTreeMap::new(),
             bonds,
@@ -816,7 +826,11 @@ impl Simulation {
                 self.cut_distance.entry((i as u32, j)).or_insert(d);
             }
         }
-        self.tiles = PairTiles::build(&pairs, self.discretisation.spacing_m, &self.mass, &self.volume);
+        let layout =
+            layout::choose(self.numerics.pair_layout, &pairs, self.discretisation.spacing_m, &self.mass, &self.volume);
+        self.tiles = layout.tiles;
+        self.pair_layout = self.pair_layout.then(layout.layout);
+        self.pair_layout_why = layout.why;
         self.stale_bond_rows.fill(true);
         self.hourglass_speed = hourglass_wave_speeds(
             &pairs,
@@ -1463,6 +1477,8 @@ impl Simulation {
             deletions: self.deletions,
             broken_bonds: self.broken_bonds(),
             reference_updates: self.reference_updates,
+            pair_layout: self.pair_layout,
+            pair_layout_why: self.pair_layout_why.clone(),
             energy: self.energy(),
             max_relative_energy_error,
             phase_times: self.phase_times,

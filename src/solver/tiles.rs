@@ -113,8 +113,8 @@ pub struct PairTiles {
 
 impl PairTiles {
     /// The tiles of a body whose particles round to distinct sites of the lattice of `spacing` and
-    /// whose pairs fill the slots well; None otherwise.
-    pub fn build(pairs: &ReferencePairs, spacing: f64, mass: &[f64], volume: &[f64]) -> Option<PairTiles> {
+    /// whose pairs fill the slots well; otherwise why not (`layout::choose` reports it).
+    pub fn build(pairs: &ReferencePairs, spacing: f64, mass: &[f64], volume: &[f64]) -> Result<PairTiles, String> {
         let n = mass.len();
         let x = pairs.reference();
         let lowest = [0, 1, 2].map(|a| x.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min));
@@ -122,7 +122,7 @@ impl PairTiles {
         for p in x {
             let c = [0, 1, 2].map(|a| (p[a] - lowest[a]) / spacing);
             if c.iter().any(|c| !c.is_finite() || *c > 1e7) {
-                return None;
+                return Err("a position lies beyond 1e7 spacings of the lattice".into());
             }
             sites.push(c.map(|c| c.round() as usize));
         }
@@ -146,9 +146,18 @@ impl PairTiles {
         let extent = [dims[fast], dims[other], width];
         let (mid, slow) = if extent[1] <= extent[2] { (1, 2) } else { (2, 1) };
         // Too few tiles to pay, or a box of sites far emptier than the body (no lattice).
-        let run = extent.iter().try_fold(1usize, |a, &b| a.checked_mul(b))?;
-        if run < MIN_RUN || run > 4 * n || run.max(n) > u32::MAX as usize {
-            return None;
+        let run = extent
+            .iter()
+            .try_fold(1usize, |a, &b| a.checked_mul(b))
+            .ok_or_else(|| "the box of sites overflows".to_string())?;
+        if run < MIN_RUN {
+            return Err(format!("{run} tiles, under the {MIN_RUN} that pay"));
+        }
+        if run > 4 * n {
+            return Err(format!("{run} tiles for {n} particles: no lattice"));
+        }
+        if run.max(n) > u32::MAX as usize {
+            return Err("too many tiles or particles for 32-bit indices".into());
         }
         let place = |c: [usize; 3]| {
             let k = [c[fast], c[other], c[split] % width];
@@ -159,7 +168,7 @@ impl PairTiles {
         for (i, &c) in sites.iter().enumerate() {
             let (t, l) = place(c);
             if particle_at[t][l] != NO_PAIR {
-                return None; // two particles at one site
+                return Err("two particles round to one lattice site".into());
             }
             particle_at[t][l] = i as u32;
             tile_of.push((t as u32, l as u8));
@@ -184,7 +193,7 @@ impl PairTiles {
         }
         let slot_count = offset.len();
         if slot_count == 0 || (in_lane as f64) < MIN_FILL * (slot_count * run * LANES) as f64 {
-            return None;
+            return Err(format!("the pairs fill under {} % of the slots: no lattice", 100.0 * MIN_FILL));
         }
         let mut slots = vec![SlotPairs::default(); run * slot_count];
         let mut bond_at = vec![[NO_PAIR; LANES]; run * slot_count];
@@ -216,7 +225,7 @@ impl PairTiles {
             let row = pairs.of(i);
             cross_row
                 .extend((0..row.len() as u32).filter(|&k| lane_pair(i, row.partner[k as usize] as usize).is_none()));
-            cross_start.push(u32::try_from(cross_row.len()).ok()?);
+            cross_start.push(u32::try_from(cross_row.len()).map_err(|_| "too many cross pairs for 32-bit indices")?);
         }
         let mut state = vec![TileState::default(); run];
         for (tile, at) in state.iter_mut().zip(&particle_at) {
@@ -231,7 +240,7 @@ impl PairTiles {
         let tile_volume = state.iter().map(|s| s.volume).collect();
         let span = *offset.last().expect("at least one slot");
         let block = span.div_ceil(4).max(256);
-        Some(PairTiles {
+        Ok(PairTiles {
             run,
             particle_at,
             tile_of,
@@ -764,7 +773,7 @@ mod tests {
         }
 
         fn tiles(&self) -> Option<PairTiles> {
-            PairTiles::build(&self.pairs, 1e-3, &self.mass, &self.volume)
+            PairTiles::build(&self.pairs, 1e-3, &self.mass, &self.volume).ok()
         }
     }
 
@@ -926,6 +935,6 @@ mod tests {
         let small: Vec<Vec3> = (0..1000).map(|i| [(i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64]).collect();
         let kernel = Kernel::new(KernelKind::CubicSpline, 1.2);
         let pairs = ReferencePairs::build(&small, &NeighbourList::build(&small, kernel.support()), &kernel);
-        assert!(PairTiles::build(&pairs, 1.0, &vec![1.0; 1000], &vec![1.0; 1000]).is_none());
+        assert!(PairTiles::build(&pairs, 1.0, &vec![1.0; 1000], &vec![1.0; 1000]).is_err());
     }
 }

@@ -10,6 +10,7 @@ mod determinism;
 mod elastic;
 mod heterogeneity;
 mod kernel;
+mod layout;
 mod metrics;
 mod neighbours;
 mod patch;
