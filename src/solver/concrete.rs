@@ -8,7 +8,7 @@
 //! so cracks close in compression; the equivalent tensile strain is Rankine's, the largest principal
 //! effective stress over E.
 
-use super::kinematics::MaterialPoint;
+use super::material::MaterialPoint;
 use super::tensor::{Mat3, max_eigenvalue_bound, positive_part, symmetric_eigen};
 
 /// Validated constants of the concrete model (SI units; pressures positive in compression).

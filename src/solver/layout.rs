@@ -48,7 +48,7 @@ pub struct Decision {
 }
 
 /// The one place that decides the layout of a reference configuration. The lanes run with or without
-/// AVX2 (the two builds give the same bits), so the machine does not enter here.
+/// AVX2 (`simd`; the two builds give the same bits), so the machine does not enter here.
 pub fn choose(
     choice: PairLayoutChoice,
     pairs: &ReferencePairs,

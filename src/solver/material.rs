@@ -1,9 +1,8 @@
 //! Constitutive models in the unrotated (corotational) frame: hypoelastic linear elasticity with a
-//! linear equation of state, or concrete (`concrete`). Pure per-particle functions; no neighbours,
-//! no time loop.
+//! linear equation of state, or concrete (`concrete`), and the state they carry per particle
+//! (`MaterialPoint`). Pure per-particle functions; no neighbours, no time loop.
 
 use super::concrete::Concrete;
-use super::kinematics::MaterialPoint;
 use super::tensor::Mat3;
 
 /// The material of the body.
@@ -109,5 +108,46 @@ impl LinearElastic {
     pub fn update_stress(&self, stress: &Mat3, rate: &Mat3, dt: f64) -> Mat3 {
         let increment = Mat3::diagonal(self.bulk_modulus * rate.trace()) + rate.deviator() * (2.0 * self.shear_modulus);
         *stress + increment * dt
+    }
+}
+
+/// The state a particle carries from step to step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MaterialPoint {
+    /// Unrotated Cauchy stress sigma-hat (Pa), tension positive, damage included.
+    pub stress: Mat3,
+    /// The undamaged (effective) stress the material integrates; equal to `stress` when elastic.
+    pub effective_stress: Mat3,
+    /// Internal (stress) energy of the particle (J), integrated from the stress power.
+    pub internal_energy: f64,
+    /// ln J integrated from the rate of deformation, the EOS's measure of the volume: unlike det F it
+    /// does not jump when a particle's bonds change (which would book a compaction the stress power
+    /// never did).
+    pub log_volume: f64,
+    /// Volumetric strain mu = rho/rho0 - 1 = 1/J - 1 at the last update, and its largest value so far.
+    pub volumetric_strain: f64,
+    pub max_compression: f64,
+    /// Equivalent plastic strain.
+    pub plastic_strain: f64,
+    /// HJC shear/compaction damage D_c and the crack band's tensile damage D_t, in [0, 1].
+    pub shear_damage: f64,
+    pub tensile_damage: f64,
+    /// Largest equivalent tensile strain so far (the crack band's history variable).
+    pub tensile_history: f64,
+    /// The work the material has dissipated, per unit reference volume (J/m^3): in plastic shear
+    /// (the nominal stress on the plastic strain of the return), in compaction (the volumetric work
+    /// on the EOS's loading curve less the change of what its unloading line gives back), and in
+    /// cracking (the crack band's energy release rate times the growth of D_t). With the elastic
+    /// energy (`Material::strain_energy_density`) they make up the internal energy, up to the
+    /// integration's error.
+    pub plastic_work: f64,
+    pub compaction_work: f64,
+    pub fracture_work: f64,
+}
+
+impl MaterialPoint {
+    /// Combined damage D = 1 - (1 - D_c)(1 - D_t).
+    pub fn damage(&self) -> f64 {
+        1.0 - (1.0 - self.shear_damage) * (1.0 - self.tensile_damage)
     }
 }

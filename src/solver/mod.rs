@@ -25,6 +25,7 @@ pub mod material;
 pub mod neighbours;
 pub mod projectile;
 pub mod reference;
+pub mod simd;
 pub mod tensor;
 pub mod tiles;
 

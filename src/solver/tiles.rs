@@ -19,17 +19,13 @@ use super::forces::{
 };
 use super::kinematics::GradientSums;
 use super::reference::ReferencePairs;
+use super::simd::{LANES, Lane, avx2_available};
 use super::tensor::Vec3;
 use rayon::prelude::*;
 
 mod gradient;
 
 use gradient::MotionState;
-
-/// Lanes of a tile: four f64 fill an AVX2 register.
-pub const LANES: usize = 4;
-
-pub(crate) type Lane = [f64; LANES];
 
 /// Below this many tiles a run is too short for the lanes to pay (and the scatter's blocks serve).
 const MIN_RUN: usize = 1024;
@@ -412,46 +408,6 @@ fn set9(field: &mut [Lane; 9], l: usize, m: &[[f64; 3]; 3]) {
 #[inline(always)]
 fn all_zero(lane: &Lane) -> bool {
     lane.iter().fold(0, |bits, x| bits | x.to_bits()) << 1 == 0
-}
-
-/// Lane by lane a - b, a * b and a + b: whole-vector operations, which the compiler keeps as such.
-/// Shared by the tiles' kernels and `kinematics::lanes`. Written as loops: built from
-/// `std::array::from_fn`, they left the lanes' update 12-17 % more instructions (callgrind).
-#[inline(always)]
-pub(crate) fn minus(a: Lane, b: Lane) -> Lane {
-    let mut out = a;
-    for (o, b) in out.iter_mut().zip(b) {
-        *o -= b;
-    }
-    out
-}
-
-#[inline(always)]
-pub(crate) fn times(a: Lane, b: Lane) -> Lane {
-    let mut out = a;
-    for (o, b) in out.iter_mut().zip(b) {
-        *o *= b;
-    }
-    out
-}
-
-#[inline(always)]
-pub(crate) fn plus(a: Lane, b: Lane) -> Lane {
-    let mut out = a;
-    for (o, b) in out.iter_mut().zip(b) {
-        *o += b;
-    }
-    out
-}
-
-#[cfg(target_arch = "x86_64")]
-pub(crate) fn avx2_available() -> bool {
-    std::arch::is_x86_feature_detected!("avx2")
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-pub(crate) fn avx2_available() -> bool {
-    false
 }
 
 /// One block of tiles' pairs: what a task reads.

@@ -3,7 +3,7 @@
 //! hydrostatic compression follows the EOS branches.
 
 use crate::support::scene;
-use heterosph::solver::kinematics::MaterialPoint;
+use heterosph::solver::material::MaterialPoint;
 use heterosph::solver::tensor::Mat3;
 use heterosph::solver::{Concrete, Material};
 

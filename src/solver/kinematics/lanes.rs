@@ -7,14 +7,14 @@
 //! `POLAR_ITERATIONS`) is left to the scalar function, which reports it. A change to one of the two
 //! codes must go into both; `each_lane_gets_the_bits_of_the_scalar_update` compares them.
 
-use super::{GradientSums, MaterialPoint, StressState, update_material_point};
-use crate::solver::material::Material;
-use crate::solver::tensor::{Mat3, POLAR_CHANGE, POLAR_ITERATIONS};
+use super::{GradientSums, StressState, update_material_point};
+use crate::solver::material::{Material, MaterialPoint};
 /// Particles in a group: as many as a tile has lanes, four f64 to an AVX2 register.
-pub use crate::solver::tiles::LANES;
+use crate::solver::simd::LANES;
 #[cfg(target_arch = "x86_64")]
-use crate::solver::tiles::avx2_available;
-use crate::solver::tiles::{Lane, minus, plus, times};
+use crate::solver::simd::avx2_available;
+use crate::solver::simd::{Lane, minus, plus, times};
+use crate::solver::tensor::{Mat3, POLAR_CHANGE, POLAR_ITERATIONS};
 
 type Mask = [bool; LANES];
 
@@ -413,7 +413,7 @@ mod tests {
         let concrete = concrete();
         let elastic = Material::LinearElastic(concrete.elastic());
         let particles: Vec<_> = (0..4 * 90).map(|k| particle(&mut rng, k)).collect();
-        if !crate::solver::tiles::avx2_available() {
+        if !crate::solver::simd::avx2_available() {
             eprintln!("no AVX2 here: only the plain build is compared");
         }
         let (mut yielded, mut cracked, mut failed, mut unconverged) = (0, 0, 0, 0);

@@ -8,9 +8,10 @@
 //! The sums are kept lane-major, one run of tiles per slab, so that pass 1 reads them in the order of
 //! its particles.
 
-use super::{LANES, Lane, NO_PAIR, PairTiles, TileState, all_zero, avx2_available, minus, plus, set3, times};
+use super::{NO_PAIR, PairTiles, TileState, all_zero, set3};
 use crate::solver::kinematics::GradientSums;
 use crate::solver::reference::ReferencePairs;
+use crate::solver::simd::{LANES, Lane, avx2_available, minus, plus, times};
 use crate::solver::tensor::Vec3;
 use rayon::prelude::*;
 
