@@ -4,7 +4,7 @@
 //! count, then the little-endian values), in Float32: a third of the size of ASCII and enough for
 //! pictures (positions to 1e-7 relative). Does not decide when frames are taken (`run::frames`).
 
-use crate::solver::integrator::ProjectileSample;
+use crate::solver::summary::ProjectileSample;
 use crate::solver::tensor::{Mat3, Vec3};
 use crate::solver::{ProjectileShape, Simulation};
 use base64::Engine;

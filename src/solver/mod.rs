@@ -26,6 +26,7 @@ pub mod neighbours;
 pub mod projectile;
 pub mod reference;
 pub mod simd;
+pub mod summary;
 pub mod tensor;
 pub mod tiles;
 
@@ -33,8 +34,9 @@ pub use body::{Body, Constraint, Numerics, Separation, Setup, StopRule};
 pub use collision::CollisionLaw;
 pub use concrete::Concrete;
 pub use energy::EnergyLedger;
-pub use integrator::{Deletions, PhaseTimes, RunSummary, SetupError, Simulation, StopReason};
+pub use integrator::{SetupError, Simulation};
 pub use kernel::{Kernel, KernelKind};
 pub use layout::{PairLayout, PairLayoutChoice};
 pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};
+pub use summary::{Deletions, PhaseTimes, RunSummary, StopReason};

@@ -1,0 +1,152 @@
+//! What a run reports: the summary written into result.json, its history rows, why it stopped, and
+//! the counts and times it gathers. Types only; `integrator` fills them.
+
+use super::energy::EnergyLedger;
+use super::layout::PairLayout;
+use super::tensor::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// Why a run stopped.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
+pub enum StopReason {
+    /// Reached the scene's end time.
+    #[default]
+    EndTime,
+    /// The projectile left the block and stayed out of contact over the settling window; under
+    /// `StopRule::DamageSettled` the damage also stopped changing, under `ResidualVelocity` the
+    /// projectile's velocity did.
+    ProjectileExited,
+    /// `StopRule::ResidualVelocity`: the projectile stopped moving forward inside the target
+    /// (embedded or rebounding), so it does not perforate.
+    ProjectileStopped,
+    /// The caller asked the run to stop (a signal); the state is incomplete.
+    Interrupted,
+    /// The run's wall-clock deadline passed; the state is incomplete.
+    Deadline,
+    /// The state became unphysical; the detail says how.
+    Diverged(String),
+}
+
+impl StopReason {
+    /// As result.json names it: "end_time", "diverged".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StopReason::EndTime => "end_time",
+            StopReason::ProjectileExited => "projectile_exited",
+            StopReason::ProjectileStopped => "projectile_stopped",
+            StopReason::Interrupted => "interrupted",
+            StopReason::Deadline => "deadline",
+            StopReason::Diverged(_) => "diverged",
+        }
+    }
+
+    /// The kind with the detail: "end_time", "diverged: ...".
+    pub fn describe(&self) -> String {
+        match self {
+            StopReason::Diverged(why) => format!("diverged: {why}"),
+            other => other.kind().into(),
+        }
+    }
+}
+
+/// One row of the time history.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct HistorySample {
+    pub time_s: f64,
+    pub step: u64,
+    pub dt_s: f64,
+    pub energy: EnergyLedger,
+    /// Σ m v (kg m/s).
+    pub momentum_kg_m_s: Vec3,
+    /// max |v| over the particles (m/s).
+    pub max_speed_m_s: f64,
+    #[serde(deserialize_with = "crate::record::nan::present")]
+    pub projectile: Option<ProjectileSample>,
+}
+
+/// The projectile's state in a history row.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct ProjectileSample {
+    pub tip_m: Vec3,
+    pub velocity_m_s: Vec3,
+    /// Total contact force on the projectile (N).
+    pub contact_force_n: Vec3,
+}
+
+/// Counts that describe the discretisation.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, Default)]
+pub struct Discretisation {
+    pub particles: usize,
+    pub directed_pairs: usize,
+    pub mean_neighbours: f64,
+    pub min_neighbours: usize,
+    pub max_neighbours: usize,
+    pub spacing_m: f64,
+    pub smoothing_length_m: f64,
+    pub support_m: f64,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, Serialize, Deserialize, Default)]
+pub struct RunSummary {
+    pub stop_reason: StopReason,
+    pub steps: u64,
+    pub simulated_time_s: f64,
+    pub wall_time_s: f64,
+    #[serde(deserialize_with = "crate::record::nan::f64")]
+    pub particle_steps_per_s: f64,
+    pub threads: usize,
+    pub discretisation: Discretisation,
+    /// Particles deleted (det F out of bounds, cut off, or no usable neighbourhood left); their mass stays.
+    pub deleted_particles: usize,
+    /// The deleted particles by cause.
+    pub deletions: Deletions,
+    /// Directed pairs whose bond was deleted, among the pairs of the last reference configuration.
+    pub broken_bonds: usize,
+    /// How often the reference configuration was updated (docs/MODEL.md §1).
+    pub reference_updates: u64,
+    /// How the pairs were laid out (`solver::layout`), and why the last reference configuration took
+    /// its layout.
+    pub pair_layout: PairLayout,
+    pub pair_layout_why: String,
+    pub energy: EnergyLedger,
+    /// Largest relative energy-balance error over the history samples.
+    #[serde(deserialize_with = "crate::record::nan::f64")]
+    pub max_relative_energy_error: f64,
+    /// Where the steps' wall time went.
+    pub phase_times: PhaseTimes,
+    pub history: Vec<HistorySample>,
+}
+
+/// Wall time of the parts of a step (s), summed over the run: where the solver's time goes
+/// (docs/PERFORMANCE.md). Timing only; nothing in the results depends on it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PhaseTimes {
+    /// Bond updates (and the bonds of particles deleted in pass 1), with the shape matrices rebuilt
+    /// where bonds changed.
+    pub bonds_s: f64,
+    /// Pass 1: F and its rate, the polar decomposition and the stress update.
+    pub stress_s: f64,
+    /// Pass 2: the pair forces (stress, viscosity, hourglass control).
+    pub pair_forces_s: f64,
+    /// Particle and projectile contact, and the energy books of the forces.
+    pub contact_s: f64,
+    /// All of `step` (the parts above plus the kicks, the drift and the checks).
+    pub step_s: f64,
+}
+
+/// Particles deleted, by why (each particle counted once, under its first cause).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Deletions {
+    /// det F below DET_F_MIN (crushed or inverted).
+    pub det_f_low: usize,
+    /// det F above DET_F_MAX (torn apart).
+    pub det_f_high: usize,
+    /// The remaining bonds no longer span space (singular shape matrix).
+    pub degenerate: usize,
+    /// Cut off by its cut bonds: under `Separation::Stretch` more than half of the particle's
+    /// reference bonds went, under `Opening` its remaining bonds span space too weakly
+    /// (DETACHED_SUPPORT_FRACTION).
+    pub separated: usize,
+}
