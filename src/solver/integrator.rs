@@ -8,16 +8,18 @@ use super::collision::{CollisionLaw, Collisions};
 use super::energy::{EnergyLedger, EnergyPartition};
 use super::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use super::kernel::Kernel;
-use super::kinematics::lanes::{LANES, PointInputs, update_material_points};
-use super::kinematics::{MaterialPoint, gradient_sums};
-use super::material::Material;
+use super::kinematics::gradient_sums;
+use super::kinematics::lanes::{PointInputs, update_material_points};
+use super::layout::{self, PairLayout};
+use super::material::{Material, MaterialPoint};
 use super::neighbours::NeighbourList;
 use super::projectile::{ContactLaw, Projectile};
 use super::reference::{ReferencePairs, intact_bonds, shape_inverses, shape_matrix};
+use super::simd::LANES;
+use super::summary::{Deletions, Discretisation, HistorySample, PhaseTimes, ProjectileSample, RunSummary, StopReason};
 use super::tensor::{Mat3, Vec3, dot, norm, scale, sub, symmetric_eigen};
 use super::tiles::PairTiles;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -57,77 +59,9 @@ pub enum SetupError {
     CrackBandTooWide { particle: usize, width_m: f64, limit_m: f64 },
 }
 
-/// Why a run stopped.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
-pub enum StopReason {
-    /// Reached the scene's end time.
-    #[default]
-    EndTime,
-    /// The projectile left the block and stayed out of contact over the settling window; under
-    /// `StopRule::DamageSettled` the damage also stopped changing, under `ResidualVelocity` the
-    /// projectile's velocity did.
-    ProjectileExited,
-    /// `StopRule::ResidualVelocity`: the projectile stopped moving forward inside the target
-    /// (embedded or rebounding), so it does not perforate.
-    ProjectileStopped,
-    /// The caller asked the run to stop (a signal); the state is incomplete.
-    Interrupted,
-    /// The run's wall-clock deadline passed; the state is incomplete.
-    Deadline,
-    /// The state became unphysical; the detail says how.
-    Diverged(String),
-}
-
-impl StopReason {
-    /// As result.json names it: "end_time", "diverged".
-    pub fn kind(&self) -> &'static str {
-        match self {
-            StopReason::EndTime => "end_time",
-            StopReason::ProjectileExited => "projectile_exited",
-            StopReason::ProjectileStopped => "projectile_stopped",
-            StopReason::Interrupted => "interrupted",
-            StopReason::Deadline => "deadline",
-            StopReason::Diverged(_) => "diverged",
-        }
-    }
-
-    /// The kind with the detail: "end_time", "diverged: ...".
-    pub fn describe(&self) -> String {
-        match self {
-            StopReason::Diverged(why) => format!("diverged: {why}"),
-            other => other.kind().into(),
-        }
-    }
-}
-
 /// History samples over which an exited projectile must stay free and the damage settled before a
 /// run stops early.
 pub const SETTLING_SAMPLES: usize = 10;
-
-/// One row of the time history.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
-pub struct HistorySample {
-    pub time_s: f64,
-    pub step: u64,
-    pub dt_s: f64,
-    pub energy: EnergyLedger,
-    /// Σ m v (kg m/s).
-    pub momentum_kg_m_s: Vec3,
-    /// max |v| over the particles (m/s).
-    pub max_speed_m_s: f64,
-    #[serde(deserialize_with = "crate::record::nan::present")]
-    pub projectile: Option<ProjectileSample>,
-}
-
-/// The projectile's state in a history row.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
-pub struct ProjectileSample {
-    pub tip_m: Vec3,
-    pub velocity_m_s: Vec3,
-    /// Total contact force on the projectile (N).
-    pub contact_force_n: Vec3,
-}
 
 /// The rigid projectile during a run.
 #[derive(Clone, Copy, Debug)]
@@ -138,79 +72,6 @@ struct ProjectileState {
     velocity_estimate: Vec3,
     /// Total contact force on the projectile (N), summed in particle order.
     force: Vec3,
-}
-
-/// Counts that describe the discretisation.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, Default)]
-pub struct Discretisation {
-    pub particles: usize,
-    pub directed_pairs: usize,
-    pub mean_neighbours: f64,
-    pub min_neighbours: usize,
-    pub max_neighbours: usize,
-    pub spacing_m: f64,
-    pub smoothing_length_m: f64,
-    pub support_m: f64,
-}
-
-/// What a finished run reports.
-#[derive(Clone, Debug, Serialize, Deserialize, Default)]
-pub struct RunSummary {
-    pub stop_reason: StopReason,
-    pub steps: u64,
-    pub simulated_time_s: f64,
-    pub wall_time_s: f64,
-    #[serde(deserialize_with = "crate::record::nan::f64")]
-    pub particle_steps_per_s: f64,
-    pub threads: usize,
-    pub discretisation: Discretisation,
-    /// Particles deleted (det F out of bounds, cut off, or no usable neighbourhood left); their mass stays.
-    pub deleted_particles: usize,
-    /// The deleted particles by cause.
-    pub deletions: Deletions,
-    /// Directed pairs whose bond was deleted, among the pairs of the last reference configuration.
-    pub broken_bonds: usize,
-    /// How often the reference configuration was updated (docs/MODEL.md §1).
-    pub reference_updates: u64,
-    pub energy: EnergyLedger,
-    /// Largest relative energy-balance error over the history samples.
-    #[serde(deserialize_with = "crate::record::nan::f64")]
-    pub max_relative_energy_error: f64,
-    /// Where the steps' wall time went.
-    pub phase_times: PhaseTimes,
-    pub history: Vec<HistorySample>,
-}
-
-/// Wall time of the parts of a step (s), summed over the run: where the solver's time goes
-/// (docs/PERFORMANCE.md). Timing only; nothing in the results depends on it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PhaseTimes {
-    /// Bond updates (and the bonds of particles deleted in pass 1), with the shape matrices rebuilt
-    /// where bonds changed.
-    pub bonds_s: f64,
-    /// Pass 1: F and its rate, the polar decomposition and the stress update.
-    pub stress_s: f64,
-    /// Pass 2: the pair forces (stress, viscosity, hourglass control).
-    pub pair_forces_s: f64,
-    /// Particle and projectile contact, and the energy books of the forces.
-    pub contact_s: f64,
-    /// All of `step` (the parts above plus the kicks, the drift and the checks).
-    pub step_s: f64,
-}
-
-/// Particles deleted, by why (each particle counted once, under its first cause).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Deletions {
-    /// det F below DET_F_MIN (crushed or inverted).
-    pub det_f_low: usize,
-    /// det F above DET_F_MAX (torn apart).
-    pub det_f_high: usize,
-    /// The remaining bonds no longer span space (singular shape matrix).
-    pub degenerate: usize,
-    /// Cut off by its cut bonds: under `Separation::Stretch` more than half of the particle's
-    /// reference bonds went, under `Opening` its remaining bonds span space too weakly
-    /// (DETACHED_SUPPORT_FRACTION).
-    pub separated: usize,
 }
 
 /// A body being simulated: reference data (fixed) and state (advanced by `step`).
@@ -247,6 +108,9 @@ pub struct Simulation {
     cut_distance: BTreeMap<(u32, u32), f64>,
     /// Both passes' pairs in vector lanes, where the body is a lattice (`tiles`); otherwise the rows.
     tiles: Option<PairTiles>,
+    /// The layout so far, over the reference configurations, and why the current one has its own.
+    pair_layout: PairLayout,
+    pair_layout_why: String,
     /// Per particle: its bond row changed since the lanes last read it.
     stale_bond_rows: Vec<bool>,
     /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
@@ -329,7 +193,7 @@ impl Simulation {
         let bonds = intact_bonds(&pairs);
         // The lanes read a pair's bond weight from either of its rows: every bond update keeps the
         // two rows equal (`rebuild_shape_inverses` cuts a degenerate particle's bonds at once).
-        let tiles = PairTiles::build(&pairs, body.spacing, &body.mass, &body.volume);
+        let layout = layout::choose(numerics.pair_layout, &pairs, body.spacing, &body.mass, &body.volume);
         let shape_inverse = shape_inverses(&pairs, &bonds, &body.volume, numerics.gradient_correction)
             .map_err(SetupError::DegenerateNeighbourhood)?;
         let mut fastest = body
@@ -419,7 +283,9 @@ impl Simulation {
             pairs,
             reference_updates: 0,
             shape_inverse,
-            tiles,
+            tiles: layout.tiles,
+            pair_layout: layout.layout,
+            pair_layout_why: layout.why,
             stale_bond_rows: vec![true; n],
             cut_distance: BTreeMap::new(),
             bonds,
@@ -816,7 +682,11 @@ impl Simulation {
                 self.cut_distance.entry((i as u32, j)).or_insert(d);
             }
         }
-        self.tiles = PairTiles::build(&pairs, self.discretisation.spacing_m, &self.mass, &self.volume);
+        let layout =
+            layout::choose(self.numerics.pair_layout, &pairs, self.discretisation.spacing_m, &self.mass, &self.volume);
+        self.tiles = layout.tiles;
+        self.pair_layout = self.pair_layout.then(layout.layout);
+        self.pair_layout_why = layout.why;
         self.stale_bond_rows.fill(true);
         self.hourglass_speed = hourglass_wave_speeds(
             &pairs,
@@ -1463,6 +1333,8 @@ impl Simulation {
             deletions: self.deletions,
             broken_bonds: self.broken_bonds(),
             reference_updates: self.reference_updates,
+            pair_layout: self.pair_layout,
+            pair_layout_why: self.pair_layout_why.clone(),
             energy: self.energy(),
             max_relative_energy_error,
             phase_times: self.phase_times,

@@ -19,17 +19,13 @@ use super::forces::{
 };
 use super::kinematics::GradientSums;
 use super::reference::ReferencePairs;
+use super::simd::{LANES, Lane, avx2_available};
 use super::tensor::Vec3;
 use rayon::prelude::*;
 
 mod gradient;
 
 use gradient::MotionState;
-
-/// Lanes of a tile: four f64 fill an AVX2 register.
-pub const LANES: usize = 4;
-
-pub(crate) type Lane = [f64; LANES];
 
 /// Below this many tiles a run is too short for the lanes to pay (and the scatter's blocks serve).
 const MIN_RUN: usize = 1024;
@@ -113,8 +109,8 @@ pub struct PairTiles {
 
 impl PairTiles {
     /// The tiles of a body whose particles round to distinct sites of the lattice of `spacing` and
-    /// whose pairs fill the slots well; None otherwise.
-    pub fn build(pairs: &ReferencePairs, spacing: f64, mass: &[f64], volume: &[f64]) -> Option<PairTiles> {
+    /// whose pairs fill the slots well; otherwise why not (`layout::choose` reports it).
+    pub fn build(pairs: &ReferencePairs, spacing: f64, mass: &[f64], volume: &[f64]) -> Result<PairTiles, String> {
         let n = mass.len();
         let x = pairs.reference();
         let lowest = [0, 1, 2].map(|a| x.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min));
@@ -122,7 +118,7 @@ impl PairTiles {
         for p in x {
             let c = [0, 1, 2].map(|a| (p[a] - lowest[a]) / spacing);
             if c.iter().any(|c| !c.is_finite() || *c > 1e7) {
-                return None;
+                return Err("a position lies beyond 1e7 spacings of the lattice".into());
             }
             sites.push(c.map(|c| c.round() as usize));
         }
@@ -146,9 +142,18 @@ impl PairTiles {
         let extent = [dims[fast], dims[other], width];
         let (mid, slow) = if extent[1] <= extent[2] { (1, 2) } else { (2, 1) };
         // Too few tiles to pay, or a box of sites far emptier than the body (no lattice).
-        let run = extent.iter().try_fold(1usize, |a, &b| a.checked_mul(b))?;
-        if run < MIN_RUN || run > 4 * n || run.max(n) > u32::MAX as usize {
-            return None;
+        let run = extent
+            .iter()
+            .try_fold(1usize, |a, &b| a.checked_mul(b))
+            .ok_or_else(|| "the box of sites overflows".to_string())?;
+        if run < MIN_RUN {
+            return Err(format!("{run} tiles, under the {MIN_RUN} that pay"));
+        }
+        if run > 4 * n {
+            return Err(format!("{run} tiles for {n} particles: no lattice"));
+        }
+        if run.max(n) > u32::MAX as usize {
+            return Err("too many tiles or particles for 32-bit indices".into());
         }
         let place = |c: [usize; 3]| {
             let k = [c[fast], c[other], c[split] % width];
@@ -159,7 +164,7 @@ impl PairTiles {
         for (i, &c) in sites.iter().enumerate() {
             let (t, l) = place(c);
             if particle_at[t][l] != NO_PAIR {
-                return None; // two particles at one site
+                return Err("two particles round to one lattice site".into());
             }
             particle_at[t][l] = i as u32;
             tile_of.push((t as u32, l as u8));
@@ -184,7 +189,7 @@ impl PairTiles {
         }
         let slot_count = offset.len();
         if slot_count == 0 || (in_lane as f64) < MIN_FILL * (slot_count * run * LANES) as f64 {
-            return None;
+            return Err(format!("the pairs fill under {} % of the slots: no lattice", 100.0 * MIN_FILL));
         }
         let mut slots = vec![SlotPairs::default(); run * slot_count];
         let mut bond_at = vec![[NO_PAIR; LANES]; run * slot_count];
@@ -216,7 +221,7 @@ impl PairTiles {
             let row = pairs.of(i);
             cross_row
                 .extend((0..row.len() as u32).filter(|&k| lane_pair(i, row.partner[k as usize] as usize).is_none()));
-            cross_start.push(u32::try_from(cross_row.len()).ok()?);
+            cross_start.push(u32::try_from(cross_row.len()).map_err(|_| "too many cross pairs for 32-bit indices")?);
         }
         let mut state = vec![TileState::default(); run];
         for (tile, at) in state.iter_mut().zip(&particle_at) {
@@ -231,7 +236,7 @@ impl PairTiles {
         let tile_volume = state.iter().map(|s| s.volume).collect();
         let span = *offset.last().expect("at least one slot");
         let block = span.div_ceil(4).max(256);
-        Some(PairTiles {
+        Ok(PairTiles {
             run,
             particle_at,
             tile_of,
@@ -403,46 +408,6 @@ fn set9(field: &mut [Lane; 9], l: usize, m: &[[f64; 3]; 3]) {
 #[inline(always)]
 fn all_zero(lane: &Lane) -> bool {
     lane.iter().fold(0, |bits, x| bits | x.to_bits()) << 1 == 0
-}
-
-/// Lane by lane a - b, a * b and a + b: whole-vector operations, which the compiler keeps as such.
-/// Shared by the tiles' kernels and `kinematics::lanes`. Written as loops: built from
-/// `std::array::from_fn`, they left the lanes' update 12-17 % more instructions (callgrind).
-#[inline(always)]
-pub(crate) fn minus(a: Lane, b: Lane) -> Lane {
-    let mut out = a;
-    for (o, b) in out.iter_mut().zip(b) {
-        *o -= b;
-    }
-    out
-}
-
-#[inline(always)]
-pub(crate) fn times(a: Lane, b: Lane) -> Lane {
-    let mut out = a;
-    for (o, b) in out.iter_mut().zip(b) {
-        *o *= b;
-    }
-    out
-}
-
-#[inline(always)]
-pub(crate) fn plus(a: Lane, b: Lane) -> Lane {
-    let mut out = a;
-    for (o, b) in out.iter_mut().zip(b) {
-        *o += b;
-    }
-    out
-}
-
-#[cfg(target_arch = "x86_64")]
-pub(crate) fn avx2_available() -> bool {
-    std::arch::is_x86_feature_detected!("avx2")
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-pub(crate) fn avx2_available() -> bool {
-    false
 }
 
 /// One block of tiles' pairs: what a task reads.
@@ -764,7 +729,7 @@ mod tests {
         }
 
         fn tiles(&self) -> Option<PairTiles> {
-            PairTiles::build(&self.pairs, 1e-3, &self.mass, &self.volume)
+            PairTiles::build(&self.pairs, 1e-3, &self.mass, &self.volume).ok()
         }
     }
 
@@ -926,6 +891,6 @@ mod tests {
         let small: Vec<Vec3> = (0..1000).map(|i| [(i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64]).collect();
         let kernel = Kernel::new(KernelKind::CubicSpline, 1.2);
         let pairs = ReferencePairs::build(&small, &NeighbourList::build(&small, kernel.support()), &kernel);
-        assert!(PairTiles::build(&pairs, 1.0, &vec![1.0; 1000], &vec![1.0; 1000]).is_none());
+        assert!(PairTiles::build(&pairs, 1.0, &vec![1.0; 1000], &vec![1.0; 1000]).is_err());
     }
 }
