@@ -765,7 +765,10 @@ mod tests {
     #[test]
     fn the_vector_width_does_not_change_a_bit() {
         if !avx2_available() {
-            eprintln!("no AVX2 here: nothing to compare");
+            // CI runs on AVX2 machines (the project's kind), and there the comparison must run: it
+            // fails rather than passes having compared nothing, as the pvbatch and Slurm tests do.
+            assert!(std::env::var("CI").is_err(), "no AVX2 on this CI machine: the AVX2 build is not compared");
+            eprintln!("no AVX2 here: nothing to compare (CI requires it)");
             return;
         }
         let case = case(0.0);

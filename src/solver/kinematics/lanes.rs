@@ -414,7 +414,9 @@ mod tests {
         let elastic = Material::LinearElastic(concrete.elastic());
         let particles: Vec<_> = (0..4 * 90).map(|k| particle(&mut rng, k)).collect();
         if !crate::solver::simd::avx2_available() {
-            eprintln!("no AVX2 here: only the plain build is compared");
+            // In CI (AVX2 machines) the AVX2 build must be among those compared.
+            assert!(std::env::var("CI").is_err(), "no AVX2 on this CI machine: the AVX2 build is not compared");
+            eprintln!("no AVX2 here: only the plain build is compared (CI requires AVX2)");
         }
         let (mut yielded, mut cracked, mut failed, mut unconverged) = (0, 0, 0, 0);
         for material in [&concrete, &elastic] {
