@@ -11,11 +11,11 @@ use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use tempfile::NamedTempFile;
 
 /// Writes a temporary file beside `path`, syncs it and renames it over `path`, so that a reader
-/// sees the old file or the whole new one, never a part. The temporary name is unique to the process
-/// and the call, so concurrent writers (shards on a shared filesystem) never share one.
+/// sees the old file or the whole new one, never a part. The temporary's name is random, so
+/// concurrent writers (shards on a shared filesystem) never share one.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomically_with(path, |tmp| {
         std::fs::write(tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))
@@ -23,80 +23,75 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// Writes `path` through `write` on a temporary file beside it, then renames it into place; the
-/// temporary file is removed if anything fails (a full disk leaves nothing behind). Durable once it
+/// temporary is removed if anything fails (a full disk leaves nothing behind). Durable once it
 /// returns: the file's bytes are synced before the rename (whoever wrote them: polars, the PNG
 /// encoder), and the directory after it, so that a crash or a power cut cannot leave the new name
 /// pointing at an empty file, or lose a committed job.
 pub fn write_atomically_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let tmp = temporary_name(path);
-    let written = write(&tmp).and_then(|()| sync(&tmp)).and_then(|()| {
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-    });
-    if written.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    written.and_then(|()| sync_directory_of(path))
-}
-
-/// Syncs a file's bytes to the disk.
-fn sync(path: &Path) -> Result<()> {
-    File::open(path).and_then(|f| f.sync_all()).with_context(|| format!("cannot sync {}", path.display()))
+    let tmp = temporary(path)?;
+    write(tmp.path())?;
+    // fsync syncs the file, whichever handle wrote it.
+    tmp.as_file().sync_all().with_context(|| format!("cannot sync {}", tmp.path().display()))?;
+    tmp.persist(path)
+        .map_err(|e| e.error)
+        .with_context(|| format!("cannot rename a temporary to {}", path.display()))?;
+    sync_directory_of(path)
 }
 
 /// Syncs the directory that holds `path`, so that a rename or a link into it survives a crash.
 fn sync_directory_of(path: &Path) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    File::open(dir).and_then(|d| d.sync_all()).with_context(|| format!("cannot sync the directory {}", dir.display()))
+    File::open(directory_of(path))
+        .and_then(|d| d.sync_all())
+        .with_context(|| format!("cannot sync the directory {}", directory_of(path).display()))
 }
 
-/// Writes `path` only if it does not exist yet, atomically and race-free: the whole file is written
-/// under a temporary name and hard-linked into place, which fails if another writer got there first.
-/// Returns whether this call created it.
-pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
-    let tmp = write_temporary(path, bytes)?;
-    let linked = std::fs::hard_link(&tmp, path);
-    let _ = std::fs::remove_file(&tmp);
-    match linked {
-        Ok(()) => sync_directory_of(path).map(|()| true),
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
-        Err(e) => Err(e).with_context(|| format!("cannot link {} to {}", tmp.display(), path.display())),
+fn directory_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
     }
 }
 
-/// A temporary name beside `path`, hidden and unique to the process and the call:
-/// `.NAME.PID-K.tmp.EXT`, keeping the extension for writers that choose the format by it (PNG).
-fn temporary_name(path: &Path) -> PathBuf {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    let ext = path.extension().and_then(|e| e.to_str()).map_or(String::new(), |e| format!(".{e}"));
-    let k = COUNTER.fetch_add(1, Ordering::Relaxed);
-    path.with_file_name(format!(".{name}.{}-{k}.tmp{ext}", std::process::id()))
+/// Writes `path` only if it does not exist yet, atomically and race-free: the whole file is written
+/// under a temporary name and moved into place without replacing, which fails if another writer got
+/// there first. Returns whether this call created it.
+pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
+    let tmp = write_temporary(path, bytes)?;
+    match tmp.persist_noclobber(path) {
+        Ok(_) => sync_directory_of(path).map(|()| true),
+        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(e.error).with_context(|| format!("cannot move a temporary to {}", path.display())),
+    }
 }
 
-/// Whether a file name is one of `temporary_name`'s.
+/// A new, empty temporary file beside `path`, hidden, `.NAME.RANDOM.tmp.EXT` (keeping the extension
+/// for writers that choose the format by it: PNG); removed when dropped unless persisted. Its mode
+/// is that of a file the user creates (0666 less the umask), not tempfile's private 0600: results
+/// on a shared filesystem stay readable by the group.
+fn temporary(path: &Path) -> Result<NamedTempFile> {
+    use std::os::unix::fs::PermissionsExt;
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
+    let ext = path.extension().and_then(|e| e.to_str()).map_or(String::new(), |e| format!(".{e}"));
+    tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(&format!(".tmp{ext}"))
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(directory_of(path))
+        .with_context(|| format!("cannot create a temporary file beside {}", path.display()))
+}
+
+/// Whether a file name is one of `temporary`'s.
 fn is_temporary(name: &str) -> bool {
     name.starts_with('.') && name.contains(".tmp")
 }
 
-/// Writes and syncs `path`.
-fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    file.write_all(bytes).and_then(|_| file.sync_all()).with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// A temporary file beside `path` holding `bytes`; none is left if the write fails.
-fn write_temporary(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
-    let tmp = temporary_name(path);
-    match write_synced(&tmp, bytes) {
-        Ok(()) => Ok(tmp),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+/// A synced temporary file beside `path` holding `bytes`; none is left if the write fails.
+fn write_temporary(path: &Path, bytes: &[u8]) -> Result<NamedTempFile> {
+    let mut tmp = temporary(path)?;
+    tmp.write_all(bytes)
+        .and_then(|()| tmp.as_file().sync_all())
+        .with_context(|| format!("cannot write {}", tmp.path().display()))?;
+    Ok(tmp)
 }
 
 /// How a job ended.
@@ -222,10 +217,10 @@ impl Store {
     /// Fails, naming the path and the cause, unless a file can be written in jobs/: checked before
     /// any job runs, so that an unwritable store runs none.
     pub fn check_writable(&self) -> Result<()> {
-        // A temporary name of this process's own: shards starting at once each probe their own file.
+        // A temporary of its own: shards starting at once each probe their own file.
         write_temporary(&self.dir.join("jobs").join("write-check"), b"heterosph\n")
             .and_then(|probe| {
-                std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display()))
+                probe.close().with_context(|| format!("cannot remove a temporary in {}", self.dir.display()))
             })
             .with_context(|| format!("{}: the results store is not writable", self.dir.display()))
     }

@@ -4,6 +4,7 @@
 //! Does not compute physics.
 
 pub mod convergence;
+pub mod csv_text;
 pub mod field_map;
 pub mod history;
 pub mod markdown;

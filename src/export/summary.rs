@@ -3,6 +3,7 @@
 //! Units are in the column names. The same tables as Parquet are `parquet`'s (the default `parquet`
 //! feature).
 
+use super::csv_text::csv_text;
 use crate::campaign::Plan;
 use crate::campaign::store::JobStatus;
 use crate::metrics::Metrics;
@@ -121,10 +122,6 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
     out
 }
 
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_string() }
-}
-
 pub use crate::campaign::plan::cell_text;
 
 /// summary.csv: one row per job; a failed job's metrics are NaN.
@@ -140,12 +137,12 @@ pub fn summary_csv(rows: &[Row]) -> String {
     }
     header.extend(["status", "outcome", "failure", "reason", "wall_time_s"].map(String::from));
     header.extend(METRICS.iter().map(|(n, _)| n.to_string()));
-    let mut csv = header.join(",") + "\n";
+    let mut lines = vec![header];
     for r in rows {
         let ok = r.status == "ok";
         let mut cells =
             vec![r.index.to_string(), r.id.clone(), r.field.clone(), r.replicate.to_string(), r.seed_hex.clone()];
-        cells.extend(r.cell.iter().map(|(_, v)| csv_field(&cell_text(v))));
+        cells.extend(r.cell.iter().map(|(_, v)| cell_text(v)));
         if let Some(point) = r.sample_point {
             cells.push(point.to_string());
             cells.extend(r.sample.iter().map(|(_, v)| format!("{v}")));
@@ -154,13 +151,13 @@ pub fn summary_csv(rows: &[Row]) -> String {
             r.status.clone(),
             r.outcome.clone(),
             r.failure.clone(),
-            csv_field(&r.reason),
+            r.reason.clone(),
             format!("{}", r.wall_time_s),
         ]);
         cells.extend(METRICS.iter().map(|(n, _)| if ok { format!("{}", r.metrics[*n]) } else { "NaN".into() }));
-        csv += &(cells.join(",") + "\n");
+        lines.push(cells);
     }
-    csv
+    csv_text(lines)
 }
 
 /// The statistics' groups are field x grid/zip cell: a [sample] study asks for the spread over its
@@ -179,27 +176,15 @@ pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
 
 /// stats.csv: one row per group x metric.
 pub fn stats_csv(stats: &[MetricStats]) -> String {
-    let mut csv = String::from("field,point,metric,n,mean,std,ci95_lo,ci95_hi,p05,p50,p95,mann_whitney_p,ks_p\n");
+    let header = "field,point,metric,n,mean,std,ci95_lo,ci95_hi,p05,p50,p95,mann_whitney_p,ks_p".split(',');
     let opt = |p: Option<f64>| p.map_or(String::new(), |v| format!("{v}"));
-    for s in stats {
-        csv += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            s.field,
-            csv_field(&s.point),
-            s.metric,
-            s.n,
-            s.mean,
-            s.std,
-            s.ci95_lo,
-            s.ci95_hi,
-            s.p05,
-            s.p50,
-            s.p95,
-            opt(s.mann_whitney_p),
-            opt(s.ks_p)
-        );
-    }
-    csv
+    let rows = stats.iter().map(|s| {
+        let mut cells = vec![s.field.clone(), s.point.clone(), s.metric.to_string(), s.n.to_string()];
+        cells.extend([s.mean, s.std, s.ci95_lo, s.ci95_hi, s.p05, s.p50, s.p95].map(|v| format!("{v}")));
+        cells.extend([opt(s.mann_whitney_p), opt(s.ks_p)]);
+        cells
+    });
+    csv_text(std::iter::once(header.map(String::from).collect()).chain(rows))
 }
 
 /// Aggregates the rows into statistics.

@@ -22,27 +22,36 @@ pub const PLOT_SIZE: (u32, u32) = (1100, 760);
 /// Measured (striking, residual) velocities (m/s) from a CSV with the header
 /// `striking_velocity_m_s,residual_velocity_m_s`; lines starting with '#' are comments.
 pub fn read_experiment(path: &Path) -> Result<Vec<(f64, f64)>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let expected = "striking_velocity_m_s,residual_velocity_m_s";
-    match lines.next() {
-        Some((_, header)) if header.trim() == expected => {}
+    let file = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(file);
+    let mut records = reader.records();
+    let line_of = |r: &csv::StringRecord| r.position().map_or(0, |p| p.line());
+    let expected = ["striking_velocity_m_s", "residual_velocity_m_s"];
+    match records.next().transpose().with_context(|| format!("{}: not CSV", path.display()))? {
+        Some(header) if header.iter().eq(expected) => {}
         other => bail!(
-            "{}: the header must be {expected:?}, found {:?}",
+            "{}: the header must be {:?}, found {:?}",
             path.display(),
-            other.map_or("nothing", |(_, l)| l)
+            expected.join(","),
+            other.map_or("nothing".to_string(), |r| r.iter().collect::<Vec<_>>().join(","))
         ),
     }
     let mut points = Vec::new();
-    for (n, line) in lines {
-        let values: Vec<&str> = line.split(',').map(str::trim).collect();
-        let parsed: Option<Vec<f64>> = values.iter().map(|v| v.parse::<f64>().ok()).collect();
+    for record in records {
+        let record = record.with_context(|| format!("{}: not CSV", path.display()))?;
+        let parsed: Option<Vec<f64>> = record.iter().map(|v| v.parse::<f64>().ok()).collect();
         match parsed.as_deref() {
             Some(&[vs, vr]) if vs.is_finite() && vs > 0.0 && vr.is_finite() && vr >= 0.0 => points.push((vs, vr)),
             _ => bail!(
-                "{}:{}: expected two numbers, a positive striking and a residual velocity >= 0 (m/s); found {line:?}",
+                "{}:{}: expected two numbers, a positive striking and a residual velocity >= 0 (m/s); found {:?}",
                 path.display(),
-                n + 1
+                line_of(&record),
+                record.iter().collect::<Vec<_>>().join(",")
             ),
         }
     }
