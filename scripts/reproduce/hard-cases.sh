@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The hard cases of issue 6 at full size: every scene in campaigns/hard/ (or the NAMEs given)
 # run with the release binary into results/hard/NAME/, one at a time, then a markdown table of the
-# outcomes for docs/STABILITY.md. About 3 min per scene on 2 cores; the fast 10 mm variants are the
-# tests (`cargo test --release -- stability`).
-# Usage: scripts/reproduce/hard-cases.sh [--table-only] [NAME...]
-#   --table-only  print the table of the runs already under results/hard/, running nothing
+# outcomes for docs/STABILITY.md. About 3 min per scene on 2 cores.
+# Usage: scripts/reproduce/hard-cases.sh [--fast] [--table-only] [NAME...]
+#   --fast        the fast variants instead, as tests/it/stability.rs coarsens them (10 mm lattice,
+#                 200 x 200 mm, 5 particles deep (3 for the thin plate), 120 us (60 us at 1500 m/s);
+#                 the rebound's 100 mm cube to 150 us), into results/hard/fast/NAME/: seconds each
+#   --table-only  print the table of the runs already there, running nothing
 # HARD_CASES_OUT=DIR puts the runs in DIR instead of results/hard; HARD_CASES_THREADS=N runs each
 # on N threads (default: all cores); HETEROSPH_BIN=PATH runs that binary instead of building one.
 set -euo pipefail
@@ -12,6 +14,8 @@ cd "$(dirname "$0")/../.."
 out=${HARD_CASES_OUT:-results/hard}
 threads=()
 [ -n "${HARD_CASES_THREADS:-}" ] && threads=(--threads "$HARD_CASES_THREADS")
+fast=false
+if [ "${1:-}" = "--fast" ]; then fast=true; out=$out/fast; shift; fi
 table_only=false
 if [ "${1:-}" = "--table-only" ]; then table_only=true; shift; fi
 names=("$@")
@@ -25,20 +29,45 @@ if ! $table_only; then
   for name in "${names[@]}"; do
     scene=campaigns/hard/$name.toml
     [ -f "$scene" ] || { echo "no scene $scene" >&2; exit 2; }
-    # A run that diverges still writes its result.json (the reason is recorded there); go on.
-    "$bin" simulate "$scene" "${threads[@]}" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2
+    if $fast; then
+      # The test's coarsening as a one-job campaign of the scene (the same keys it sets).
+      size="[0.2, 0.2, 0.05]"; end=1.2e-4
+      case $name in
+        thin-plate) size="[0.2, 0.2, 0.03]" ;;
+        impact-1500) end=6e-5 ;;
+        elastic-rebound) size="[0.1, 0.1, 0.1]"; end=1.5e-4 ;;
+      esac
+      rm -rf "$out/$name"
+      mkdir -p "$out/$name"
+      cat > "$out/$name.campaign.toml" <<TOML
+name = "$name-fast"
+scene = "$PWD/$scene"
+[set]
+"block.spacing_m" = 0.01
+"block.size_m" = $size
+"numerics.end_time_s" = $end
+"numerics.output_interval_s" = $(python3 -c "print($end / 50)")
+TOML
+      "$bin" submit "$out/$name.campaign.toml" "${threads[@]}" --out "$out/$name" 2>&1 | tail -1 \
+        || echo "$name: submit failed (exit $?)" >&2
+    else
+      # A run that diverges still writes its result.json (the reason is recorded there); go on.
+      "$bin" simulate "$scene" "${threads[@]}" --out "$out/$name" 2>&1 | tail -2 || echo "$name: simulate failed (exit $?)" >&2
+    fi
   done
 fi
 python3 - "$out" "${names[@]}" <<'PY'
 import json, math, pathlib, sys
 
 root, names = pathlib.Path(sys.argv[1]), sys.argv[2:]
-print("| case | particles | stop | steps | wall (s) | max energy error / E0 | max speed in body (m/s) | deleted | broken bonds | V_r (m/s) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| case | particles | stop | steps | wall (s) | max energy error / E0 | max speed in body (m/s) | deleted | broken bonds | projectile speed at the end (m/s) | V_r (m/s) |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for name in names:
-    path = root / name / "result.json"
+    # simulate writes NAME/result.json; a campaign of one job (--fast) NAME/jobs/ID/result.json.
+    found = sorted((root / name).glob("jobs/*/result.json")) or [root / name / "result.json"]
+    path = found[0]
     if not path.exists():
-        print(f"| {name} | | no result.json (setup refused or not run: see its log) | | | | | | | |")
+        print(f"| {name} | | no result.json (setup refused or not run: see its log) | | | | | | | | |")
         continue
     record = json.loads(path.read_text())
     if record.get("schema_version") != 2:
@@ -48,7 +77,9 @@ for name in names:
     stop = stop["kind"] + (f" ({stop['detail']})" if stop.get("detail") else "")
     speed = max((h["max_speed_m_s"] for h in r["history"]), default=math.nan)
     p = record["metrics"].get("projectile") or {}
-    print(f"| {name} | {r['discretisation']['particles']} | {stop} | {r['steps']} | {record['wall_time_s']:.1f} "
+    last = (r["history"] or [{}])[-1].get("projectile")
+    v_end = math.sqrt(sum(c * c for c in last["velocity_m_s"])) if last else math.nan
+    print(f"| {name} | {r['discretisation']['particles']} | {stop} | {r['steps']} | {record['wall_time_s']:.2f} "
           f"| {r['max_relative_energy_error']:.2e} | {speed:.0f} | {r['deleted_particles']} | {r['broken_bonds']} "
-          f"| {p.get('residual_velocity_m_s') or math.nan:.1f} |")
+          f"| {v_end:.1f} | {p.get('residual_velocity_m_s') or math.nan:.1f} |")
 PY

@@ -2,8 +2,8 @@
 //! campaigns/hard/: the same file with a 10 mm lattice, a 200 x 200 mm block and a short end
 //! time, a second or two each. Every case must end cleanly (end time or projectile exit) with a finite
 //! state, a bounded energy error and no particle faster than a physical bound; the elastic block
-//! thrown at a rigid wall must rebound whole. scripts/reproduce/hard-cases.sh runs the full-size scenes.
-//! Each run prints one row of the table in docs/STABILITY.md.
+//! thrown at a rigid wall must rebound whole. scripts/reproduce/hard-cases.sh runs the full-size scenes,
+//! and with `--fast` these variants through the command line, for the tables of docs/STABILITY.md.
 
 use crate::support::repo_path;
 use heterosph::scene::Scene;
@@ -75,20 +75,6 @@ fn run(name: &str, scene: &Scene) -> Outcome {
         final_axial_velocity,
         summary,
     };
-    let s = &outcome.summary;
-    println!(
-        "| {name} | {} | {} | {} | {:.2} | {:.3e} | {:.0} | {:.0} | {} | {} | {:.1} |",
-        s.discretisation.particles,
-        s.stop_reason.describe(),
-        s.steps,
-        s.wall_time_s,
-        s.max_relative_energy_error,
-        outcome.max_speed,
-        outcome.final_max_speed,
-        s.deleted_particles,
-        s.broken_bonds,
-        outcome.final_axial_velocity
-    );
     outcome
 }
 
@@ -137,43 +123,38 @@ fn failures(scene: &Scene, out: &Outcome) -> Vec<(&'static str, String)> {
 /// crushing under the nose and the rear breakout.
 const END_500: f64 = 120e-6;
 
-/// Runs the fast variant of `name` and asserts every check except the `known` failures, which an
-/// ignored test of the same case asserts (with the numbers measured when it was filed).
-fn impact_case(name: &str, depth: usize, end_time: f64, known: &[&str]) {
+/// Runs the fast variant of `name` and asserts every check.
+fn impact_case(name: &str, depth: usize, end_time: f64) {
     let scene = fast_variant(name, 0.2, depth, end_time);
     let out = run(name, &scene);
     let failed = failures(&scene, &out);
-    for (check, detail) in &failed {
-        println!("{name}: {check} check fails: {detail}");
-    }
-    let unexpected: Vec<_> = failed.iter().filter(|(check, _)| !known.contains(check)).collect();
-    assert!(unexpected.is_empty(), "{name}: {unexpected:?}");
+    assert!(failed.is_empty(), "{name}: {failed:?}");
 }
 
 #[test]
 fn pores_20_percent_of_mass_factor_1e_3() {
-    impact_case("pores-20pc", 5, END_500, &[]);
+    impact_case("pores-20pc", 5, END_500);
 }
 
 #[test]
 fn mass_oscillation_amplitude_0_9() {
-    impact_case("amplitude-0.9", 5, END_500, &[]);
+    impact_case("amplitude-0.9", 5, END_500);
 }
 
 #[test]
 fn impact_at_1500_m_s() {
     // The tip is through the 50 mm block at 33 us; 60 us covers the breakout.
-    impact_case("impact-1500", 5, 60e-6, &[]);
+    impact_case("impact-1500", 5, 60e-6);
 }
 
 #[test]
 fn thin_plate_three_particles_deep() {
-    impact_case("thin-plate", 3, END_500, &[]);
+    impact_case("thin-plate", 3, END_500);
 }
 
 #[test]
 fn oblique_impact_at_30_degrees_with_an_offset_aim() {
-    impact_case("oblique-30", 5, END_500, &[]);
+    impact_case("oblique-30", 5, END_500);
 }
 
 /// Filed 2026-12-12 as a known failure: a front-face particle under the flat face, pressed 2.1 mm
@@ -183,7 +164,7 @@ fn oblique_impact_at_30_degrees_with_an_offset_aim() {
 /// pressed against the body behind it through a critically damped contact: fastest particle 817 m/s.
 #[test]
 fn flat_nosed_projectile() {
-    impact_case("flat-nose", 5, END_500, &[]);
+    impact_case("flat-nose", 5, END_500);
 }
 
 /// Filed 2026-12-12 with an 11.8 % energy error (gate 2 %): the fully damaged particles under the nose
@@ -194,12 +175,12 @@ fn flat_nosed_projectile() {
 /// gradient correction. Both mended (bonds before pass 1; a particle at D >= 0.99 fails): 3.7e-5 of E0.
 #[test]
 fn weak_concrete_20_mpa() {
-    impact_case("weak-concrete-20mpa", 5, END_500, &[]);
+    impact_case("weak-concrete-20mpa", 5, END_500);
 }
 
 #[test]
 fn strong_concrete_140_mpa() {
-    impact_case("strong-concrete-140mpa", 5, END_500, &[]);
+    impact_case("strong-concrete-140mpa", 5, END_500);
 }
 
 #[test]
@@ -230,7 +211,6 @@ fn elastic_block_rebounds_from_a_rigid_wall_without_numerical_fracture() {
     let scene = coarsen(hard_scene_file(name), name, [0.1, 0.1, 0.1], 150e-6);
     let lattice = scene.lattice;
     let v0 = scene.initial_velocity[2];
-    let started = std::time::Instant::now();
     let mut sim = Simulation::new(scene.setup()).unwrap();
     let p0 = sim.momentum();
     let total_mass: f64 = sim.mass().iter().sum();
@@ -271,17 +251,7 @@ fn elastic_block_rebounds_from_a_rigid_wall_without_numerical_fracture() {
     }
     let velocity = centre_velocity(&sim, total_mass);
     let restitution = -velocity[2] / v0;
-    let energy = sim.energy();
     let p = sim.momentum();
-    println!(
-        "| {name} | {n} | {steps} steps in {:.2} s | energy error {max_error:.3e} (hourglass {:.2e} E0) | max speed {max_speed:.0} | deleted {} | broken {} | e = {restitution:.3} | face-pair length {min_stretch:.3}..{max_stretch:.3} dx | max radius {:.3} of the half-diagonal | peak force {peak_force:.3e} N | momentum drift {:.2e}",
-        started.elapsed().as_secs_f64(),
-        energy.hourglass_j / energy.initial_j,
-        sim.active().iter().filter(|a| !**a).count(),
-        sim.broken_bonds(),
-        max_radius / half_diagonal,
-        norm(sub(p, p0)) / norm(p0),
-    );
     assert!(peak_force > 0.0, "the block never reached the wall");
     // Elastic material has no damage: a deleted particle or a broken bond could only be numerical
     // (det F out of bounds, or a neighbourhood that collapsed).
