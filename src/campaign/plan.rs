@@ -3,8 +3,9 @@
 //! A job's id is a versioned hash of its canonical key (the fully resolved scene, sampled values
 //! included, and the seed), so it is the same on every run and machine.
 
-use super::spec::{Campaign, SeedScope, check_scene, scene_key, set_path};
+use super::spec::{Campaign, CampaignError, SeedScope, check_scene, scene_key, set_path};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Bumped when the canonical key changes meaning: ids of version 1 stay valid as long as it is 1.
 pub const JOB_KEY_VERSION: u32 = 1;
@@ -143,19 +144,26 @@ fn job_of(
 
 /// The plan of one scene run as it stands (`simulate`): one job, whose seed is the scene's own
 /// (`heterogeneity.seed`, 0 without one), so its id is the one a campaign gives the same scene and seed.
-pub fn of_scene(name: &str, scene: toml::Table) -> Result<Plan, String> {
+/// `path` is the scene file, named in errors.
+pub fn of_scene(name: &str, scene: toml::Table, path: &Path) -> Result<Plan, CampaignError> {
+    let bad = |message: String| CampaignError::Invalid { path: path.into(), message };
     let seed = match scene.get("heterogeneity").and_then(|h| h.get("seed")) {
         None => 0,
         Some(toml::Value::Integer(seed)) if *seed >= 0 => *seed as u64,
-        Some(other) => return Err(format!("[heterogeneity] seed = {other}: expected a whole number >= 0")),
+        Some(other) => return Err(bad(format!("[heterogeneity] seed = {other}: expected a whole number >= 0"))),
     };
-    let job = job_of(0, Vec::new(), None, Vec::new(), 0, seed, scene)?;
+    let job = job_of(0, Vec::new(), None, Vec::new(), 0, seed, scene).map_err(bad)?;
     let hash = hash_hex(&format!("heterosph-plan-v1/{name}/{}", job.id));
     Ok(Plan { campaign: name.to_string(), description: "1 scene = 1 job".into(), hash, jobs: vec![job] })
 }
 
-/// Expands the campaign; every job's scene is validated, and an error names the job's cell.
-pub fn expand(campaign: &Campaign) -> Result<Plan, String> {
+/// Expands the campaign; every job's scene is validated, and an error names the campaign file and
+/// the job's cell.
+pub fn expand(campaign: &Campaign) -> Result<Plan, CampaignError> {
+    expand_jobs(campaign).map_err(|message| CampaignError::Invalid { path: campaign.path.clone(), message })
+}
+
+fn expand_jobs(campaign: &Campaign) -> Result<Plan, String> {
     let grid_sizes: Vec<usize> = campaign.grid.iter().map(|(_, v)| v.len()).collect();
     let cells: usize = grid_sizes.iter().product();
     let zip_points = campaign.zip.first().map_or(1, |(_, v)| v.len());

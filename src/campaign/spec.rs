@@ -107,14 +107,17 @@ impl Output {
         Output::validate(&file.output).map_err(bad)
     }
 
-    /// Checks that every named job is in the plan.
-    pub fn check(&self, plan: &super::Plan) -> Result<(), String> {
+    /// Checks that every named job is in the plan; `path` is the campaign file, named in errors.
+    pub fn check(&self, plan: &super::Plan, path: &Path) -> Result<(), CampaignError> {
         if let Some((_, VtkJobs::Ids(ids))) = &self.vtk
             && let Some(missing) = ids.iter().find(|id| !plan.jobs.iter().any(|j| &j.id == *id))
         {
-            return Err(format!(
-                "[output] vtk_jobs: {missing:?} is not a job id of this plan (`heterosph plan` lists them)"
-            ));
+            return Err(CampaignError::Invalid {
+                path: path.into(),
+                message: format!(
+                    "[output] vtk_jobs: {missing:?} is not a job id of this plan (`heterosph plan` lists them)"
+                ),
+            });
         }
         Ok(())
     }

@@ -3,7 +3,7 @@
 use super::Outcome;
 use crate::campaign::{Campaign, plan};
 use crate::run::memory;
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -15,10 +15,10 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<Outcome> {
     let campaign = Campaign::load(&args.campaign)?;
-    let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
+    let plan = plan::expand(&campaign)?;
     let mut estimates = Vec::with_capacity(plan.jobs.len());
     for job in &plan.jobs {
-        let scene = crate::run::job::job_scene(job, &args.campaign).map_err(|e| anyhow!("job {}: {e}", job.id))?;
+        let scene = crate::run::job::job_scene(job, &args.campaign).with_context(|| format!("job {}", job.id))?;
         estimates.push(memory::estimate(&scene));
     }
     let budget = memory::budget(None);

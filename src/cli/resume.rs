@@ -39,7 +39,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let mut same_text = false;
     if let Some(path) = source.filter(|p| p.exists()) {
         let campaign = Campaign::load(&path)?;
-        let now = plan::expand(&campaign).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let now = plan::expand(&campaign)?;
         if now.hash != plan.hash {
             let keys = changed_keys(&copy_text, &campaign.text);
             let changed = if keys.is_empty() {
@@ -65,7 +65,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         Some(o) => o,
         None => Output::of_campaign_text(&copy_text, &copy)?,
     };
-    output.check(&plan).map_err(|e| anyhow::anyhow!("{}: {e}", campaign_path.display()))?;
+    output.check(&plan, &campaign_path)?;
     super::submit::run_pending(
         &store,
         &plan,
@@ -80,9 +80,7 @@ pub fn run(args: Args) -> Result<Outcome> {
 /// so it is expanded from there; where that cannot be done (the scenes moved), resume says so and
 /// goes on from plan.json, which holds every job's resolved scene.
 fn check_copy(copy: &Path, copy_text: &str, campaign_path: &Path, plan: &crate::campaign::Plan) -> Result<()> {
-    let expanded = Campaign::parse(copy_text, campaign_path)
-        .map_err(|e| e.to_string())
-        .and_then(|c| plan::expand(&c).map_err(|e| e.to_string()));
+    let expanded = Campaign::parse(copy_text, campaign_path).and_then(|c| plan::expand(&c));
     match expanded {
         Ok(now) if now.hash != plan.hash => {
             let planned: std::collections::BTreeSet<&str> = plan.jobs.iter().map(|j| j.id.as_str()).collect();

@@ -9,7 +9,7 @@ use crate::run::job;
 use crate::run::progress::RunProgress;
 use crate::scene::Scene;
 use crate::solver::{RunSummary, StopReason};
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
@@ -34,17 +34,15 @@ pub fn run(args: Args) -> Result<Outcome> {
     let table: toml::Table =
         toml::from_str(&text).with_context(|| format!("{} does not parse", args.scene.display()))?;
     // A campaign of one job: the run, its record and its files are a campaign job's.
-    let plan =
-        crate::campaign::plan::of_scene(&scene.name, table).map_err(|e| anyhow!("{}: {e}", args.scene.display()))?;
+    let plan = crate::campaign::plan::of_scene(&scene.name, table, &args.scene)?;
     let job = &plan.jobs[0];
     let budget = crate::run::memory::budget(args.flags.memory);
     crate::run::memory::check(
         &args.scene.display().to_string(),
         &crate::run::memory::estimate(&scene),
         budget.as_ref(),
-    )
-    .map_err(|e| anyhow!(e))?;
-    crate::run::interrupt::install().map_err(|e| anyhow!("cannot install the signal handlers: {e}"))?;
+    )?;
+    crate::run::interrupt::install().context("cannot install the signal handlers")?;
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create output directory {}", out.display()))?;
     eprintln!(

@@ -194,7 +194,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         bail!("--format parquet: this build has no Parquet support (cargo feature `parquet`); pass --format csv");
     }
     let campaign = Campaign::load(&args.campaign)?;
-    let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
+    let plan = plan::expand(&campaign)?;
     let dir = args.out.clone().unwrap_or_else(|| Path::new("results").join(&campaign.name));
     let logs = dir.join("logs");
     std::fs::create_dir_all(&logs).with_context(|| format!("cannot create {}", logs.display()))?;

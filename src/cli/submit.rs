@@ -7,7 +7,7 @@ use super::run_flags::RunFlags;
 use crate::campaign::spec::Output;
 use crate::campaign::store::{JobStatus, Store, write_atomically};
 use crate::campaign::{Campaign, Plan, Shard, plan};
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -50,10 +50,10 @@ fn unix_now() -> u64 {
 
 pub fn run(args: Args) -> Result<Outcome> {
     let campaign = Campaign::load(&args.campaign)?;
-    let plan = plan::expand(&campaign).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
+    let plan = plan::expand(&campaign)?;
     let dir = args.out.unwrap_or_else(|| Path::new("results").join(&campaign.name));
     let store = Store::open(&dir, args.shard)?;
-    campaign.output.check(&plan).map_err(|e| anyhow!("{}: {e}", args.campaign.display()))?;
+    campaign.output.check(&plan, &args.campaign)?;
     store.record_plan(&campaign.text, &plan)?;
     run_pending(&store, &plan, &Run { campaign_path: &args.campaign, flags: args.flags }, &campaign.output, false)
 }
@@ -68,7 +68,7 @@ pub struct Run<'a> {
 /// the jobs that `output` names write ParaView frames.
 pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry_failed: bool) -> Result<Outcome> {
     let Run { campaign_path, flags: RunFlags { threads, job_deadline_s: deadline_s, memory } } = *run;
-    crate::run::interrupt::install().map_err(|e| anyhow!("cannot install the signal handlers: {e}"))?;
+    crate::run::interrupt::install().context("cannot install the signal handlers")?;
     let started = unix_now();
     let jobs = store.jobs(plan);
     let pending: Vec<_> = jobs
@@ -168,7 +168,7 @@ fn check_memory(
     let mut refused = Vec::new();
     let mut largest = 0.0f64;
     for job in pending {
-        let scene = crate::run::job::job_scene(job, campaign_path).map_err(|e| anyhow!("job {}: {e}", job.id))?;
+        let scene = crate::run::job::job_scene(job, campaign_path).with_context(|| format!("job {}", job.id))?;
         let estimate = memory::estimate(&scene);
         largest = largest.max(estimate.bytes);
         if let Err(why) = memory::check(&format!("job {} #{}", job.id, job.index), &estimate, budget.as_ref()) {

@@ -7,7 +7,7 @@ use crate::campaign::Job;
 use crate::campaign::store::JobStatus;
 use crate::metrics::{self, Metrics};
 use crate::record::{Outcome, RunFailure};
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneError};
 use crate::solver::{RunSummary, Simulation, StopReason};
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -35,16 +35,17 @@ pub struct Options<'a> {
 
 /// A job's resolved scene, validated; `base` is the file its relative paths are relative to, and
 /// names it in errors.
-pub fn job_scene(job: &Job, base: &Path) -> Result<Scene, String> {
-    let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
-    Scene::parse(&text, base).map_err(|e| e.to_string())
+pub fn job_scene(job: &Job, base: &Path) -> Result<Scene, SceneError> {
+    let text = toml::to_string(&job.scene)
+        .map_err(|e| SceneError::Parse { path: base.into(), message: format!("job {}: {e}", job.id) })?;
+    Scene::parse(&text, base)
 }
 
 /// Runs the job. A scene that cannot be set up is a failure; a run that diverges or passes its
 /// deadline is a run, whose record says so (`outcome`).
 pub fn run(job: &Job, base: &Path, options: Options) -> Result<JobRun, RunFailure> {
     let started = Instant::now();
-    let scene = job_scene(job, base).map_err(RunFailure::Setup)?;
+    let scene = job_scene(job, base).map_err(|e| RunFailure::Setup(e.to_string()))?;
     let mut sim = Simulation::new(scene.setup()).map_err(|e| RunFailure::Setup(e.to_string()))?;
     let setup_wall_time_s = started.elapsed().as_secs_f64();
     let deadline = options.deadline_s.map(|s| Instant::now() + Duration::from_secs_f64(s));

@@ -79,15 +79,26 @@ pub fn budget(given: Option<u64>) -> Option<Budget> {
     }
 }
 
+/// A job estimated above the memory it may use.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{job} needs {estimate}, more than the {} that {} allows; use a coarser [block] spacing_m, \
+     a smaller [numerics] kappa, or a larger --memory on a machine that has it",
+    human(budget.bytes),
+    budget.source
+)]
+pub struct TooLarge {
+    pub job: String,
+    pub estimate: Estimate,
+    pub budget: Budget,
+}
+
 /// Refuses, naming the job and both numbers, a job whose estimate exceeds the budget.
-pub fn check(job: &str, estimate: &Estimate, budget: Option<&Budget>) -> Result<(), String> {
+pub fn check(job: &str, estimate: &Estimate, budget: Option<&Budget>) -> Result<(), TooLarge> {
     match budget {
-        Some(b) if estimate.bytes > b.bytes => Err(format!(
-            "{job} needs {estimate}, more than the {} that {} allows; use a coarser [block] spacing_m, \
-             a smaller [numerics] kappa, or a larger --memory on a machine that has it",
-            human(b.bytes),
-            b.source
-        )),
+        Some(b) if estimate.bytes > b.bytes => {
+            Err(TooLarge { job: job.to_string(), estimate: *estimate, budget: b.clone() })
+        }
         _ => Ok(()),
     }
 }

@@ -78,10 +78,8 @@ fn bad_campaign_files_give_their_expected_message() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
         let expected = text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).unwrap();
-        let message = match Campaign::load(&path).map(|c| plan::expand(&c)) {
-            Ok(Ok(_)) => panic!("{} was accepted", path.display()),
-            // A job's error, as the commands print it: after the file's name.
-            Ok(Err(e)) => format!("{}: {e}", path.display()),
+        let message = match Campaign::load(&path).and_then(|c| plan::expand(&c)) {
+            Ok(_) => panic!("{} was accepted", path.display()),
             Err(e) => e.to_string(),
         };
         assert!(message.contains(expected), "{}:\n  got:      {message}\n  expected: {expected}", path.display());

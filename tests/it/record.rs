@@ -99,9 +99,9 @@ fn simulate_writes_a_campaign_jobs_record_that_reads_back_whole() {
 
 /// A record as this build writes it, of the paper target's one job, failed or ok.
 fn record_json(failure: Option<RunFailure>) -> Value {
-    let table: toml::Table =
-        toml::from_str(&std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml")).unwrap()).unwrap();
-    let plan = plan::of_scene("paper-target", table).unwrap();
+    let path = repo_path("campaigns/scenes/paper-target.toml");
+    let table: toml::Table = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let plan = plan::of_scene("paper-target", table, &path).unwrap();
     let (summary, metrics) = (RunSummary::default(), Metrics::default());
     let outcome = Outcome {
         status: if failure.is_some() { JobStatus::Failed } else { JobStatus::Ok },
