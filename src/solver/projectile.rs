@@ -1,7 +1,8 @@
 //! The rigid projectile: a solid of revolution (flat, hemispherical or ogive nose on a cylinder) given
 //! by its exact signed distance, and its translational state. Rotation is not modelled: the axis keeps
 //! its initial direction, which is exact for normal impact and an approximation for oblique impact.
-//! Its penalty contact law (`ContactLaw`) gives the force on one particle; the integrator applies it.
+//! Its penalty contact law (`ContactLaw`) gives the force on one particle; the step applies it
+//! (`simulation::step`).
 
 use super::tensor::{Vec3, add, dot, norm, scale, sub};
 use serde::Serialize;

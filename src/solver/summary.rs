@@ -1,5 +1,5 @@
 //! What a run reports: the summary written into result.json, its history rows, why it stopped, and
-//! the counts and times it gathers. Types only; `integrator` fills them.
+//! the counts and times it gathers. Types only; `simulation` fills them.
 
 use super::energy::EnergyLedger;
 use super::layout::PairLayout;
