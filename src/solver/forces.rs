@@ -97,6 +97,7 @@ pub(super) struct PairForce {
 
 /// Overwrites `out` with the pair forces on every particle (contact left zero); each pair is weighted
 /// by its bond weight s_ij (a broken bond has 0).
+/// Tied to `tiles::PairTiles::pair_forces` by the test `tiles::tests::the_lanes_give_the_pair_forces_of_the_scatter`.
 pub fn pair_forces(pairs: &ReferencePairs, bonds: &[Vec<f64>], input: &ForceInputs, out: &mut [ParticleForce]) {
     let c = input.constants;
     match (c.viscosity_q1 > 0.0 || c.viscosity_q2 > 0.0, c.hourglass_alpha > 0.0) {
@@ -195,6 +196,7 @@ impl Separation {
 }
 
 /// The pair force on i from j, in the LAMMPS SMD pair forms.
+/// Tied to `tiles::lane_forces` by the test `tiles::tests::the_lanes_give_the_pair_forces_of_the_scatter`.
 #[inline(always)]
 pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     row: &PairRow,

@@ -24,6 +24,8 @@ pub fn deformation_gradient(
 }
 
 /// The sums of `deformation_gradient` before the shape inverse, row by row.
+/// Tied to `tiles::PairTiles::gradient_sums_of` by the test
+/// `tiles::tests::the_lanes_give_the_gradient_sums_of_the_rows`.
 pub fn gradient_sums(
     row: PairRow,
     bonds: &[f64],
@@ -69,6 +71,7 @@ impl GradientSums {
 
     /// Adds the pair of `own` and `other` with weight -V_j s_ij W'/R; written out so that the loop
     /// compiles to straight multiply-adds. The lanes of `tiles` do the same operations.
+    /// Tied to `tiles::gradient::add_lanes` by the test `tiles::tests::the_lanes_give_the_gradient_sums_of_the_rows`.
     #[inline(always)]
     fn add_term(&mut self, own: &PairEnd, other: &PairEnd, weight: f64) {
         let dx0 = sub(other.reference, own.reference);
@@ -121,6 +124,8 @@ pub struct StressState {
 /// (docs/MODEL.md §1) resets; `dilation` is that volume over the initial one, so that the material
 /// books its nominal stress per initial volume with J = dilation det F. `lanes` repeats this
 /// operation for operation; change both.
+/// Tied to `lanes::update_material_points` by the test
+/// `kinematics::lanes::tests::each_lane_gets_the_bits_of_the_scalar_update`.
 #[allow(clippy::too_many_arguments)] // one particle's inputs, each a different field
 pub fn update_material_point(
     material: &Material,

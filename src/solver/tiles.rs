@@ -269,6 +269,7 @@ impl PairTiles {
     /// Overwrites `out` with the pair forces on every particle, as `forces::pair_forces` does.
     /// `stale_rows` flags the particles whose bond rows changed since the last call of either pass
     /// (all at the first); their tiles' bond weights are gathered again, and the flags cleared.
+    /// Tied to `forces::pair_forces` by the test `tiles::tests::the_lanes_give_the_pair_forces_of_the_scatter`.
     pub fn pair_forces(
         &mut self,
         pairs: &ReferencePairs,
@@ -518,8 +519,8 @@ impl LaneConstants {
 /// The pair forces on the lanes of tile i from their partners in tile j, in lane l the operations of
 /// `forces::pair_force` for that pair, in its order. A lane without a pair (bond weight 0) computes
 /// something that is never summed. A change to `pair_force` (where the physics and its comments
-/// live) or to `Separation::of` must go here and into `LaneConstants` too;
-/// `the_lanes_give_the_pair_forces_of_the_scatter` compares them.
+/// live) or to `Separation::of` must go here and into `LaneConstants` too.
+/// Tied to `forces::pair_force` by the test `tiles::tests::the_lanes_give_the_pair_forces_of_the_scatter`.
 #[inline(always)]
 fn lane_forces<const VISCOSITY: bool, const HOURGLASS: bool>(
     ti: &TileState,
@@ -625,6 +626,7 @@ mod tests {
     use super::*;
     use crate::solver::forces::{ForceConstants, pair_forces};
     use crate::solver::kernel::{Kernel, KernelKind};
+    use crate::solver::kinematics::gradient_sums;
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::tensor::Mat3;
 
@@ -794,19 +796,19 @@ mod tests {
         assert!(run(&mut tiles, true) == plain);
     }
 
-    /// Particle i's pair sums over its row, and the sum of the terms' magnitudes.
+    /// Particle i's pair sums over its row as pass 1's row path sums them (`kinematics::gradient_sums`),
+    /// and the sum of the terms' magnitudes.
     fn row_gradient_sums(case: &Case, i: usize) -> (GradientSums, [f64; 18]) {
         let row = case.pairs.of(i);
-        let (mut sums, mut magnitude) = (GradientSums::default(), [0.0; 18]);
+        let mut magnitude = [0.0; 18];
         for (k, &bond) in case.bonds[i].iter().enumerate() {
             let mut term = GradientSums::default();
             term.add_pair(row, k, bond, &case.volume, &case.position, &case.velocity);
             for (m, t) in magnitude.iter_mut().zip(gradient_components(&term)) {
                 *m += t.abs();
             }
-            sums.add_pair(row, k, bond, &case.volume, &case.position, &case.velocity);
         }
-        (sums, magnitude)
+        (gradient_sums(row, &case.bonds[i], &case.volume, &case.position, &case.velocity), magnitude)
     }
 
     fn gradient_components(g: &GradientSums) -> [f64; 18] {

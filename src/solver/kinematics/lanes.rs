@@ -33,6 +33,8 @@ pub struct PointInputs<'a> {
 
 /// `GradientSums::deformation_gradient` and `update_material_point` for each particle of a group
 /// that has inputs (at most LANES); the others are left alone and get `None`.
+/// Tied to `kinematics::update_material_point` by the test
+/// `kinematics::lanes::tests::each_lane_gets_the_bits_of_the_scalar_update`.
 pub fn update_material_points(
     material: &Material,
     points: &mut [MaterialPoint],

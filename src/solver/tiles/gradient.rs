@@ -46,6 +46,7 @@ impl PairTiles {
     /// Particle i's pair sums from the last `sum_gradients`, as `GradientSums::add_pair` over its row
     /// would give them up to the order of the sum: the lanes' pairs, then its partners in other lanes.
     /// `pairs` are the ones the tiles were built from.
+    /// Tied to `kinematics::gradient_sums` by the test `tiles::tests::the_lanes_give_the_gradient_sums_of_the_rows`.
     #[inline]
     pub fn gradient_sums_of(
         &self,
@@ -192,8 +193,8 @@ impl GradientJob<'_> {
 /// the pair of particle `own` l and its partner `other` l, whose weight -V_j s_ij W'/R is `weight`
 /// (`refresh_weights`). A lane without a pair has weight +-0 and, for a finite state, adds +-0, which
 /// leaves a sum as it was (a sum that starts at +0 is never -0); a non-finite state aborts the step
-/// either way. A change to one of the two must go into both;
-/// `the_lanes_give_the_gradient_sums_of_the_rows` compares them.
+/// either way. A change to one of the two must go into both.
+/// Tied to `GradientSums::add_term` by the test `tiles::tests::the_lanes_give_the_gradient_sums_of_the_rows`.
 #[inline(always)]
 fn add_lanes(acc: &mut TileGradient, own: &MotionState, other: &MotionState, weight: &Lane) {
     let w = *weight;
