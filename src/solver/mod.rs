@@ -2,7 +2,7 @@
 //! neighbour lists, kernel data and corrected-gradient shape matrices computed once per reference
 //! configuration (at the start, and again where `reference_update` fires), the deformation gradient
 //! and its rate, polar decomposition, an unrotated stress update (linear elastic, or the concrete of
-//! `concrete`: HJC plus crack band), first Piola-Kirchhoff pair forces, artificial viscosity,
+//! `material::concrete`: HJC plus crack band), first Piola-Kirchhoff pair forces, artificial viscosity,
 //! Ganzenmüller hourglass control, bond separation, and velocity-Verlet integration with an energy
 //! ledger and the material's energy partition (`energy`).
 //!
@@ -14,7 +14,6 @@
 
 pub mod body;
 pub mod collision;
-pub mod concrete;
 pub mod energy;
 pub mod forces;
 pub mod kernel;
@@ -32,10 +31,10 @@ pub mod tiles;
 
 pub use body::{Body, Constraint, Numerics, Separation, Setup, StopRule};
 pub use collision::CollisionLaw;
-pub use concrete::Concrete;
 pub use energy::EnergyLedger;
 pub use kernel::{Kernel, KernelKind};
 pub use layout::{PairLayout, PairLayoutChoice};
+pub use material::concrete::{self, Concrete};
 pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};
 pub use simulation::{SetupError, Simulation};

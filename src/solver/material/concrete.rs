@@ -8,8 +8,8 @@
 //! so cracks close in compression; the equivalent tensile strain is Rankine's, the largest principal
 //! effective stress over E.
 
-use super::material::MaterialPoint;
-use super::tensor::{Mat3, max_eigenvalue_bound, positive_part, symmetric_eigen};
+use super::MaterialPoint;
+use crate::solver::tensor::{Mat3, max_eigenvalue_bound, positive_part, symmetric_eigen};
 
 /// Validated constants of the concrete model (SI units; pressures positive in compression).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,8 +2,10 @@
 //! linear equation of state, or concrete (`concrete`), and the state they carry per particle
 //! (`MaterialPoint`). Pure per-particle functions; no neighbours, no time loop.
 
-use super::concrete::Concrete;
+pub mod concrete;
+
 use super::tensor::Mat3;
+use concrete::Concrete;
 
 /// The material of the body.
 #[derive(Clone, Copy, Debug, PartialEq)]
