@@ -28,6 +28,7 @@ pub mod export;
 pub mod heterogeneity;
 pub mod lattice;
 pub mod metrics;
+pub mod nan;
 pub mod record;
 pub mod run;
 pub mod scene;

@@ -5,10 +5,18 @@
 //! missing or mistyped field is an error that names it (never a NaN column).
 
 use crate::campaign::Job;
-use crate::campaign::store::JobStatus;
 use crate::metrics::Metrics;
+use crate::nan;
 use crate::solver::RunSummary;
 use serde::{Deserialize, Serialize};
+
+/// How a job ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JobStatus {
+    Ok,
+    Failed,
+}
 
 /// The version this build writes and reads. 1: the campaign pool's records before the version
 /// existed (no `schema_version`, failures as free text); 2: the one record, with `build` and the
@@ -284,25 +292,4 @@ fn coarse_index_from_1(object: &serde_json::Map<String, serde_json::Value>) -> O
     let spacing = scene.pointer("/block/spacing_m")?.as_f64()?;
     let [nx, ny, nz] = counts[..] else { return None };
     Some(crate::metrics::coarse_asymmetry_index([nx, ny, nz], &damage, 0.5 * diameter / spacing))
-}
-
-/// How the record's fields read. A field must be there: serde would read a missing `Option` as none
-/// (`present` refuses that), and a missing number has no default. JSON has no NaN, so serde_json writes
-/// it as null (a residual velocity that is not known, an index of an undamaged plate); null reads
-/// back as NaN.
-pub mod nan {
-    use serde::{Deserialize, Deserializer};
-
-    /// An `Option` that may be null but not missing.
-    pub fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
-        Option::<T>::deserialize(d)
-    }
-
-    pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
-    }
-
-    pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-        Ok(Vec::<Option<f64>>::deserialize(d)?.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
-    }
 }

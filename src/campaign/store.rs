@@ -5,9 +5,10 @@
 
 use super::plan::{Job, Plan};
 use super::shard::Shard;
+pub use crate::record::JobStatus;
 use crate::record::RunRecord;
 use anyhow::{Context, Result, bail};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -92,14 +93,6 @@ fn write_temporary(path: &Path, bytes: &[u8]) -> Result<NamedTempFile> {
         .and_then(|()| tmp.as_file().sync_all())
         .with_context(|| format!("cannot write {}", tmp.path().display()))?;
     Ok(tmp)
-}
-
-/// How a job ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum JobStatus {
-    Ok,
-    Failed,
 }
 
 /// A campaign's results directory, with the locks that keep a second `submit` or `resume` of the same

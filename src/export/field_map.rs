@@ -1,22 +1,11 @@
 //! Maps of a field on the lattice's cells as PNG: the front face, the mid-depth section and the rear
 //! face of the block, the x-z section through the centre below, in mm on equal axes, with a titled
-//! colour bar; and the colour scale they and the report share.
+//! colour bar (the colour scale is `plot::colour`).
 
 use super::plot::{self, MapPanel};
 use crate::scene::Lattice;
 use anyhow::Result;
 use std::path::Path;
-
-/// A perceptually ordered map from 0 (dark blue) through purple and orange to 1 (light yellow),
-/// close to matplotlib's "inferno" at five anchors.
-pub fn colour(value: f64) -> [u8; 3] {
-    const ANCHORS: [[f64; 3]; 5] =
-        [[0.0, 0.0, 4.0], [87.0, 16.0, 110.0], [188.0, 55.0, 84.0], [249.0, 142.0, 9.0], [252.0, 255.0, 164.0]];
-    let t = value.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;
-    let k = (t.floor() as usize).min(ANCHORS.len() - 2);
-    let f = t - k as f64;
-    [0, 1, 2].map(|c| (ANCHORS[k][c] + f * (ANCHORS[k + 1][c] - ANCHORS[k][c])).round() as u8)
-}
 
 /// Picture size (pixels): three face maps side by side over the section.
 pub const SIZE: (u32, u32) = (1500, 760);

@@ -3,7 +3,6 @@
 //! embedded, since a fresh machine has no system fonts. Takes numbers, not results files: choosing what
 //! to draw is `report`'s job.
 
-use super::field_map::colour;
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -22,6 +21,17 @@ pub const SERIES: [RGBColor; 6] = [
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
 ];
+
+/// A perceptually ordered map from 0 (dark blue) through purple and orange to 1 (light yellow),
+/// close to matplotlib's "inferno" at five anchors.
+pub fn colour(value: f64) -> [u8; 3] {
+    const ANCHORS: [[f64; 3]; 5] =
+        [[0.0, 0.0, 4.0], [87.0, 16.0, 110.0], [188.0, 55.0, 84.0], [249.0, 142.0, 9.0], [252.0, 255.0, 164.0]];
+    let t = value.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;
+    let k = (t.floor() as usize).min(ANCHORS.len() - 2);
+    let f = t - k as f64;
+    [0, 1, 2].map(|c| (ANCHORS[k][c] + f * (ANCHORS[k + 1][c] - ANCHORS[k][c])).round() as u8)
+}
 
 pub fn series_colour(k: usize) -> RGBColor {
     SERIES[k % SERIES.len()]

@@ -4,7 +4,7 @@
 
 mod symmetry;
 
-use crate::record::nan;
+use crate::nan;
 use crate::scene::{Lattice, Scene};
 use crate::solver::tensor::{dot, sub};
 use crate::solver::{RunSummary, Simulation};

@@ -2,7 +2,7 @@
 //! A_g = Σ|D - D∘g| / Σ(D + D∘g) for each element g of the lattice's symmetry group, and the angular
 //! spectrum of the damage around the impact axis.
 
-use crate::record::nan;
+use crate::nan;
 use crate::scene::Lattice;
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,8 @@
-//! The thread budget: one `--threads` count that the work of a command runs under; jobs and the
-//! loops inside a job share the same rayon pool (`pool` runs a campaign's jobs on it). Does not know
-//! about file formats.
+//! Running jobs, one path for all: a job's scene, run and outcome (`job`: `simulate` runs a campaign
+//! of one job through it), a campaign's jobs on the thread pool with their commits (`pool`), and
+//! what a run needs around it: progress lines (`progress`), the campaign log (`log`), SIGINT/SIGTERM
+//! (`interrupt`), the memory check before any work (`memory`) and ParaView frames (`frames`). One
+//! `--threads` count is the budget: jobs and the loops inside a job share one rayon pool.
 
 pub mod frames;
 pub mod interrupt;

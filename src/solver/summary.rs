@@ -61,7 +61,7 @@ pub struct HistorySample {
     pub momentum_kg_m_s: Vec3,
     /// max |v| over the particles (m/s).
     pub max_speed_m_s: f64,
-    #[serde(deserialize_with = "crate::record::nan::present")]
+    #[serde(deserialize_with = "crate::nan::present")]
     pub projectile: Option<ProjectileSample>,
 }
 
@@ -94,7 +94,7 @@ pub struct RunSummary {
     pub steps: u64,
     pub simulated_time_s: f64,
     pub wall_time_s: f64,
-    #[serde(deserialize_with = "crate::record::nan::f64")]
+    #[serde(deserialize_with = "crate::nan::f64")]
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub discretisation: Discretisation,
@@ -112,7 +112,7 @@ pub struct RunSummary {
     pub pair_layout_why: String,
     pub energy: EnergyLedger,
     /// Largest relative energy-balance error over the history samples.
-    #[serde(deserialize_with = "crate::record::nan::f64")]
+    #[serde(deserialize_with = "crate::nan::f64")]
     pub max_relative_energy_error: f64,
     /// Where the steps' wall time went.
     pub phase_times: PhaseTimes,

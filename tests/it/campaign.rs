@@ -115,6 +115,7 @@ fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> 
 }
 
 #[test]
+#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn killed_campaign_resumes_without_rerunning_and_matches_an_uninterrupted_run_on_other_threads() {
     let dir = temp_dir("resume");
     let path = campaign_slow_after_the_first(&dir, "resume");
@@ -243,6 +244,7 @@ fn shipped_campaigns_plan() {
 }
 
 #[test]
+#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn sigterm_stops_a_campaign_cleanly_and_resume_finishes_it() {
     let dir = temp_dir("sigterm");
     let path = campaign_slow_after_the_first(&dir, "sigterm");

@@ -160,6 +160,7 @@ fn projectile_and_free_block_exchange_momentum_exactly() {
 }
 
 #[test]
+#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn sphere_on_elastic_block_follows_hertz() {
     let scene = Scene::load(&repo_path("campaigns/scenes/hertz-sphere.toml")).unwrap();
     let p = scene.projectile.unwrap();

@@ -7,6 +7,7 @@ use crate::support::{heterosph, repo_path, temp_dir};
 use heterosph::export::convergence::{self, BEGIN, END};
 
 #[test]
+#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn convergence_writes_the_speed_accuracy_table_between_its_markers() {
     let dir = temp_dir("convergence");
     let campaign = dir.join("tiny.toml");

@@ -226,6 +226,7 @@ fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
 }
 
 #[test]
+#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry() {
     // The most irregular packing a scene may ask for, with bonds cut by stretch (the Hanchak model):
     // every neighbourhood differs, so this is the hard case for the shape matrices and the contact.
@@ -251,6 +252,7 @@ fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry()
 }
 
 #[test]
+#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn a_turned_lattice_perforates_with_a_closed_balance() {
     // The lattice turned by 30 degrees about the impact axis and cut to the block: the rod meets rows
     // that no longer run along the block's edges, and the fixed edges are ragged. The same gates as
