@@ -67,15 +67,14 @@ fn run(name: &str, scene: &Scene) -> Outcome {
         let (s, c) = p.obliquity_rad.sin_cos();
         dot(sim.projectile().unwrap().velocity_m_s, [s, 0.0, -c])
     });
-    let outcome = Outcome {
+    Outcome {
         max_speed: summary.history.iter().map(|s| s.max_speed_m_s).fold(0.0, f64::max),
         final_max_speed: sim.velocity().iter().map(speed).fold(0.0, f64::max),
         finite,
         mass: (mass_before, sim.mass().iter().sum()),
         final_axial_velocity,
         summary,
-    };
-    outcome
+    }
 }
 
 /// The checks of an impact case, each with its name: a clean stop, a finite state, the energy gate,
