@@ -25,8 +25,11 @@ pub enum FieldType {
     /// Paper type b: columns through the depth, selected by 2-D noise over the face; one factor per
     /// column, so the field is constant along the depth.
     DepthProjection,
-    /// Paper type c: layers parallel to the impact face, selected by 1-D noise over the depth; one
-    /// factor per layer, so the field is constant within each layer.
+    /// Paper type c: "regions extending laminarly along the surface of the target" that lie side by
+    /// side (Hušek et al. 2018 §5): cells of the section perpendicular to the struck face, selected
+    /// by 2-D noise over that section and extruded along one in-plane axis (`LaminarAxis`); one
+    /// factor per extruded cell, so the field is constant along that axis and its interfaces cross
+    /// the target in the plane.
     LaminarProjection,
     /// The paper's proposal (§6): the particles of the transition layer around aggregate grains,
     /// each with its own factor.
@@ -42,6 +45,15 @@ pub enum Channel {
     /// The tensile strength, f_c and G_F of each particle.
     Strength,
     Both,
+}
+
+/// The in-plane axis along which the laminar projection is extruded (constant).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaminarAxis {
+    X,
+    #[default]
+    Y,
 }
 
 /// The noise generator that selects the regions of the projections.
@@ -60,13 +72,16 @@ pub struct FieldSpec {
     pub field: FieldType,
     pub distribution: FactorDistribution,
     pub channel: Channel,
-    /// Fraction of the lattice units (columns or layers) the projections select (exact).
+    /// Fraction of the lattice units (columns, or the laminar projection's extruded cells) the
+    /// projections select (exact).
     pub selected_fraction: f64,
     /// Feature size of the selection noise (m).
     pub feature_size: f64,
     pub noise: NoiseKind,
     /// Octaves of the Fbm noise.
     pub octaves: usize,
+    /// The axis the laminar projection is constant along.
+    pub laminar_axis: LaminarAxis,
     /// The grains of the transition layer (its field type only; `GrainSpec::coarse` when absent).
     pub grains: Option<GrainSpec>,
     pub seed: u64,
@@ -106,7 +121,7 @@ pub struct Field {
     /// Whether each particle lies in a selected region.
     #[serde(skip)]
     pub selected: Vec<bool>,
-    /// The raw draws, one per selected unit (particle, column or layer), before renormalisation.
+    /// The raw draws, one per selected unit (particle, column or extruded cell), before renormalisation.
     #[serde(skip)]
     pub draws: Vec<f64>,
     /// The constant all factors were multiplied by so that the mean factor (the total mass) is exact.
@@ -134,18 +149,31 @@ fn stream(seed: u64, purpose: u64) -> ChaCha8Rng {
     rng
 }
 
-/// The unit (particle, column or layer) each particle belongs to, and the number of units.
-fn units(field: FieldType, lattice: &Lattice) -> (Vec<usize>, usize) {
-    let [nx, ny, nz] = lattice.counts;
-    let n = lattice.len();
-    match field {
-        FieldType::Homogeneous | FieldType::Random | FieldType::TransitionLayer => ((0..n).collect(), n),
-        FieldType::DepthProjection => ((0..n).map(|i| lattice.cell(i)).map(|c| c[0] + nx * c[1]).collect(), nx * ny),
-        FieldType::LaminarProjection => ((0..n).map(|i| lattice.cell(i)[2]).collect(), nz),
+/// The in-plane lattice axis the laminar projection varies along (the other one it is constant along).
+fn laminar_across(axis: LaminarAxis) -> usize {
+    match axis {
+        LaminarAxis::X => 1,
+        LaminarAxis::Y => 0,
     }
 }
 
-/// The selection noise at a unit's centre (columns: in the face plane; layers: along the depth).
+/// The unit (particle, column or extruded cell) each particle belongs to, and the number of units.
+fn units(spec: &FieldSpec, lattice: &Lattice) -> (Vec<usize>, usize) {
+    let [nx, ny, nz] = lattice.counts;
+    let n = lattice.len();
+    match spec.field {
+        FieldType::Homogeneous | FieldType::Random | FieldType::TransitionLayer => ((0..n).collect(), n),
+        FieldType::DepthProjection => ((0..n).map(|i| lattice.cell(i)).map(|c| c[0] + nx * c[1]).collect(), nx * ny),
+        FieldType::LaminarProjection => {
+            let a = laminar_across(spec.laminar_axis);
+            let across = lattice.counts[a];
+            ((0..n).map(|i| lattice.cell(i)).map(|c| c[a] + across * c[2]).collect(), across * nz)
+        }
+    }
+}
+
+/// The selection noise at a unit's centre (columns: in the face plane; the laminar projection's
+/// cells: in the section perpendicular to the face and to its extrusion axis).
 fn noise_values(spec: &FieldSpec, lattice: &Lattice, count: usize) -> Vec<f64> {
     let seed = stream(spec.seed, SELECTION_STREAM).next_u32();
     let [nx, _, _] = lattice.counts;
@@ -156,7 +184,14 @@ fn noise_values(spec: &FieldSpec, lattice: &Lattice, count: usize) -> Vec<f64> {
                 let p = lattice.position([u % nx, u / nx, 0]);
                 [scale(p[0]), scale(p[1])]
             }
-            _ => [scale(lattice.position([0, 0, u])[2]), 0.5],
+            _ => {
+                let a = laminar_across(spec.laminar_axis);
+                let across = lattice.counts[a];
+                let mut cell = [0, 0, u / across];
+                cell[a] = u % across;
+                let p = lattice.position(cell);
+                [scale(p[a]), scale(p[2])]
+            }
         }
     };
     let sample = |f: &dyn NoiseFn<f64, 2>| (0..count).map(|u| f.get(point(u))).collect();
@@ -172,7 +207,7 @@ fn noise_values(spec: &FieldSpec, lattice: &Lattice, count: usize) -> Vec<f64> {
 /// factor over all particles is 1 (the total mass is exact when all base masses are equal).
 pub fn sample(spec: &FieldSpec, lattice: &Lattice) -> Field {
     let n = lattice.len();
-    let (unit_of, count) = units(spec.field, lattice);
+    let (unit_of, count) = units(spec, lattice);
     let mut grains = None;
     let mut phase = Vec::new();
     let selected_units: Vec<bool> = match spec.field {

@@ -2,7 +2,9 @@
 //! noise and seed; validated into `heterogeneity::FieldSpec`.
 
 use super::{Invalid, invalid};
-use crate::heterogeneity::{Channel, FactorDistribution, FieldSpec, FieldType, GrainShape, GrainSpec, NoiseKind};
+use crate::heterogeneity::{
+    Channel, FactorDistribution, FieldSpec, FieldType, GrainShape, GrainSpec, LaminarAxis, NoiseKind,
+};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -30,7 +32,8 @@ pub struct HeterogeneityFile {
     /// Pores: the fraction of the selected particles that are pores, and their factor (default 1e-3).
     pub pore_fraction: Option<f64>,
     pub pore_factor: Option<f64>,
-    /// Projections: fraction of the columns or layers the noise selects (default 0.3).
+    /// Projections: fraction of the columns, or of the laminar projection's extruded cells, the noise
+    /// selects (default 0.3).
     pub selected_fraction: Option<f64>,
     /// Feature size of the selection noise (m, default 10 particle spacings).
     pub feature_size_m: Option<f64>,
@@ -40,6 +43,8 @@ pub struct HeterogeneityFile {
     pub octaves: usize,
     #[serde(default = "weights")]
     pub channel: Channel,
+    /// Laminar projection: the in-plane axis ("x" or "y", default "y") the field is extruded along.
+    pub laminar_axis: Option<LaminarAxis>,
     /// Transition layer: "fine" (grains of 3 to 4 spacings) or "coarse" (6 to 8), or the explicit
     /// diameter range below.
     pub grading: Option<Grading>,
@@ -95,6 +100,8 @@ pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invali
     let projection = matches!(h.field, FieldType::DepthProjection | FieldType::LaminarProjection);
     only("selected_fraction", h.selected_fraction.is_some(), projection, "the depth and laminar projections")?;
     only("feature_size_m", h.feature_size_m.is_some(), projection, "the depth and laminar projections")?;
+    let laminar = h.field == FieldType::LaminarProjection;
+    only("laminar_axis", h.laminar_axis.is_some(), laminar, "field = \"laminar_projection\"")?;
     let required = |k: &str, v: Option<f64>| {
         v.ok_or_else(|| invalid(key(k), "missing", format!("required by distribution = {}", super::file_value(&d))))
     };
@@ -173,6 +180,7 @@ pub fn validate(h: &HeterogeneityFile, spacing: f64) -> Result<FieldSpec, Invali
         feature_size,
         noise: h.noise,
         octaves: h.octaves,
+        laminar_axis: h.laminar_axis.unwrap_or_default(),
         grains,
         seed: h.seed,
     })

@@ -2,7 +2,9 @@
 //! projections are constant where they must be, fields are reproducible per seed, and the weights
 //! channel's effect under gradient correction is measured (docs/MODEL.md §7).
 
-use heterosph::heterogeneity::{self, Channel, FactorDistribution, FieldSpec, FieldType, NoiseKind, kahan_sum};
+use heterosph::heterogeneity::{
+    self, Channel, FactorDistribution, FieldSpec, FieldType, LaminarAxis, NoiseKind, kahan_sum,
+};
 use heterosph::lattice::Lattice;
 use heterosph::solver::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use heterosph::solver::kernel::{Kernel, KernelKind};
@@ -25,6 +27,7 @@ fn spec(field: FieldType, distribution: FactorDistribution, seed: u64) -> FieldS
         feature_size: 0.05,
         noise: NoiseKind::Fbm,
         octaves: 4,
+        laminar_axis: LaminarAxis::Y,
         grains: None,
         seed,
     }
@@ -103,23 +106,57 @@ fn draws_follow_their_distribution() {
 fn projections_are_constant_where_they_must_be() {
     let l = PAPER_LATTICE;
     let depth = heterogeneity::sample(&spec(FieldType::DepthProjection, DISTRIBUTIONS[0], 5), &l);
-    let laminar = heterogeneity::sample(&spec(FieldType::LaminarProjection, DISTRIBUTIONS[0], 5), &l);
     for i in 0..l.len() {
         let [x, y, z] = l.cell(i);
-        // Exactly, bit for bit: one draw per column, one per layer.
+        // Exactly, bit for bit: one draw per column.
         assert_eq!(depth.factor[i], depth.factor[l.index([x, y, 0])], "depth projection at {:?}", [x, y, z]);
-        assert_eq!(laminar.factor[i], laminar.factor[l.index([0, 0, z])], "laminar projection at {:?}", [x, y, z]);
     }
-    // The selected fraction is exact: 30 % of the 8100 columns, 3 of the 10 layers.
+    // The selected fraction is exact: 30 % of the 8100 columns.
     assert_eq!(depth.selected.iter().filter(|&&s| s).count(), 2430 * 10);
-    assert_eq!(laminar.selected.iter().filter(|&&s| s).count(), 3 * 8100);
     // And the depth projection varies over the face: its 2430 selected columns have their own draws.
     let columns: std::collections::BTreeSet<u64> =
         (0..90 * 90).map(|c| depth.factor[l.index([c % 90, c / 90, 0])].to_bits()).collect();
     assert_eq!(columns.len(), 2430 + 1, "one factor per selected column, plus the unselected one");
-    let layers: std::collections::BTreeSet<u64> =
-        (0..10).map(|z| laminar.factor[l.index([0, 0, z])].to_bits()).collect();
-    assert!(layers.len() >= 4, "three selected layers with their own factors, plus the rest");
+}
+
+/// The laminar projection (paper type c, "regions extending laminarly along the surface", side by
+/// side): constant along its extrusion axis, and varying across the target in the plane, so that
+/// its interfaces cross the target (a field of layers parallel to the face would have none).
+#[test]
+fn the_laminar_projection_is_extruded_along_its_axis_and_its_interfaces_cross_the_target() {
+    let l = PAPER_LATTICE;
+    // (axis, the in-plane lattice axis it is constant along, the one it varies along)
+    for (axis, along, across) in [(LaminarAxis::Y, 1, 0), (LaminarAxis::X, 0, 1)] {
+        let mut s = spec(FieldType::LaminarProjection, DISTRIBUTIONS[0], 5);
+        s.laminar_axis = axis;
+        let f = heterogeneity::sample(&s, &l);
+        for i in 0..l.len() {
+            let mut c = l.cell(i);
+            let cell = c;
+            c[along] = 0;
+            // Exactly, bit for bit: one draw per cell of the section, extruded.
+            assert_eq!(f.factor[i], f.factor[l.index(c)], "{axis:?}: not constant along the axis at {cell:?}");
+        }
+        // The selected fraction is exact: 30 % of the 90 x 10 cells of the section, each 90 particles long.
+        assert_eq!(f.selected.iter().filter(|&&s| s).count(), 270 * 90, "{axis:?}");
+        let section_cell = |a: usize, z: usize| {
+            let mut c = [0, 0, z];
+            c[across] = a;
+            l.index(c)
+        };
+        let factors: std::collections::BTreeSet<u64> = (0..90)
+            .flat_map(|a| (0..10).map(move |z| (a, z)))
+            .map(|(a, z)| f.factor[section_cell(a, z)].to_bits())
+            .collect();
+        assert_eq!(factors.len(), 270 + 1, "{axis:?}: one factor per selected cell, plus the unselected one");
+        // Interfaces across the target: in every layer the selection changes along the in-plane axis
+        // (the 50 mm noise over a 450 mm face, 30 % selected).
+        for z in 0..10 {
+            let interfaces =
+                (1..90).filter(|&a| f.selected[section_cell(a, z)] != f.selected[section_cell(a - 1, z)]).count();
+            assert!(interfaces >= 2, "{axis:?}: layer {z} has {interfaces} in-plane interfaces");
+        }
+    }
 }
 
 #[test]
