@@ -2,6 +2,7 @@
 //! velocity, the damage field and its statistics, crater and spall areas, the crack count and the
 //! crack symmetry. Pure functions of the final state; no I/O.
 
+pub mod cracks;
 mod symmetry;
 
 use crate::nan;
@@ -242,41 +243,12 @@ fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], sim: &Sim
     }
 }
 
-/// Connected components of cracked cells on the 6-neighbour lattice (union-find; `cracked` in cell
-/// order): the number of components with at least MIN_CRACK_PARTICLES cells, and the largest size.
+/// Connected components of cracked cells on the 6-neighbour lattice (`cracked` in cell order): the
+/// number of components with at least MIN_CRACK_PARTICLES cells, and the largest size.
 pub fn crack_components(lattice: &Lattice, cracked: &[bool]) -> (usize, usize) {
-    let n = cracked.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for i in 0..n {
-        if !cracked[i] {
-            continue;
-        }
-        let c = lattice.cell(i);
-        for a in 0..3 {
-            if c[a] + 1 < lattice.counts[a] {
-                let mut next = c;
-                next[a] += 1;
-                let j = lattice.index(next);
-                if cracked[j] {
-                    let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                    if ri != rj {
-                        parent[ri.max(rj)] = ri.min(rj);
-                    }
-                }
-            }
-        }
-    }
-    let mut size = vec![0usize; n];
-    for (i, _) in cracked.iter().enumerate().filter(|(_, c)| **c) {
-        let r = root(&mut parent, i);
-        size[r] += 1;
+    let mut size = vec![0usize; cracked.len()];
+    for root in cracks::components(lattice, cracked).into_iter().flatten() {
+        size[root] += 1;
     }
     (size.iter().filter(|&&s| s >= MIN_CRACK_PARTICLES).count(), size.iter().copied().max().unwrap_or(0))
 }

@@ -1,7 +1,10 @@
-//! Per-run metrics on fields with known answers: crack components, D4 asymmetry indices and the
-//! angular spectrum; and the coarse paper target end to end (energy balance, perforation, symmetry).
+//! Per-run metrics on fields with known answers: crack components, major cracks and their area, the
+//! crack share on a field's interfaces, D4 asymmetry indices and the angular spectrum; and the coarse
+//! paper target end to end (energy balance, perforation, symmetry).
 
 use crate::support::repo_path;
+use heterosph::heterogeneity::{self, Channel, FactorDistribution, FieldSpec, FieldType, LaminarAxis, NoiseKind};
+use heterosph::metrics::cracks::{interface_cells, interface_share, major_cracks};
 use heterosph::metrics::{self, crack_components};
 use heterosph::scene::{Lattice, Scene};
 use heterosph::solver::{RunSummary, Simulation, StopReason};
@@ -26,6 +29,106 @@ fn crack_components_count_connected_sets_of_at_least_five() {
     mark([1, 10, 2]); // ...of 6 with its foot
     let (count, largest) = crack_components(&lattice, &cracked);
     assert_eq!((count, largest), (2, 6));
+}
+
+/// Cracked cells of a square `size` (m) block at `spacing`, 5 cells deep at every spacing, along
+/// polylines given in metres in the plane (each segment a staircase of 6-connected cells).
+fn cracked_along(size: f64, spacing: f64, lines: &[&[[f64; 2]]]) -> (Lattice, Vec<bool>) {
+    let n = (size / spacing).round() as usize;
+    let lattice = Lattice { origin: [0.0; 3], counts: [n, n, 5], spacing };
+    let mut cracked = vec![false; lattice.len()];
+    let cell = |p: f64| ((p / spacing).floor() as usize).min(n - 1);
+    for line in lines {
+        for w in line.windows(2) {
+            let ([x0, y0], [x1, y1]) = (w[0], w[1]);
+            let steps = (((x1 - x0).abs().max((y1 - y0).abs())) / spacing * 4.0).ceil() as usize;
+            let mut last: Option<(usize, usize)> = None;
+            for k in 0..=steps {
+                let t = k as f64 / steps as f64;
+                let here = (cell(x0 + t * (x1 - x0)), cell(y0 + t * (y1 - y0)));
+                // A diagonal move becomes two 6-connected ones.
+                let path = match last {
+                    Some((lx, ly)) if lx != here.0 && ly != here.1 => vec![(here.0, ly), here],
+                    _ => vec![here],
+                };
+                for (x, y) in path {
+                    (0..5).for_each(|z| cracked[lattice.index([x, y, z])] = true);
+                }
+                last = Some(here);
+            }
+        }
+    }
+    (lattice, cracked)
+}
+
+#[test]
+fn major_cracks_are_the_sets_spanning_two_diameters_and_their_area_converges() {
+    // The paper target's rod: 25.4 mm, so a major crack spans at least 50.8 mm.
+    let min_span = 2.0 * 0.0254;
+    // 150 mm along x, from x = 10 to 160 mm: cells 2-31 at 5 mm, 4-63 at 2.5 mm.
+    let straight: &[[f64; 2]] = &[[0.0101, 0.1525], [0.1599, 0.1525]];
+    // A staircase through cells 40 to 49 along each axis: its extent along x and along y is 50 mm,
+    // below 50.8 mm, but it spans 9 sqrt(2) + 1 spacings, 68.6 mm, along the diagonal: major.
+    let diagonal: &[[f64; 2]] = &[[0.2025, 0.2025], [0.2465, 0.2465]];
+    let short: &[[f64; 2]] = &[[0.2025, 0.0525], [0.2425, 0.0525]]; // 40 mm: not major
+    let (lattice, cracked) = cracked_along(0.3, 0.005, &[straight, diagonal, short]);
+    let major = major_cracks(&lattice, &cracked, min_span);
+    assert_eq!(major.count, 2, "{:?}", major.spans_m);
+    // Spans between cell centres plus a cell's width: 30 cells along x; the diagonal's found within
+    // the 0.48 % of the 16 directions (it lies on one of them, so closer still).
+    assert!((major.spans_m[0] - 0.150).abs() < 1e-12, "{:?}", major.spans_m);
+    let diagonal_span = (9.0 * 2f64.sqrt() + 1.0) * 0.005;
+    assert!((major.spans_m[1] - diagonal_span).abs() < 0.0048 * diagonal_span, "{:?}", major.spans_m);
+    // The same two cracks at half the spacing: a band one cell wide has the area of its surface, so
+    // the straight crack's area is its length times the depth at both spacings, exactly.
+    let (fine, fine_cracked) = cracked_along(0.3, 0.0025, &[straight]);
+    let (coarse, coarse_cracked) = cracked_along(0.3, 0.005, &[straight]);
+    let (a_fine, a_coarse) = (
+        major_cracks(&fine, &fine_cracked, min_span).crack_area_m2,
+        major_cracks(&coarse, &coarse_cracked, min_span).crack_area_m2,
+    );
+    assert!((a_coarse - 0.150 * 0.025).abs() < 1e-15, "coarse {a_coarse} m^2");
+    assert!((a_fine - 0.150 * 0.0125).abs() < 1e-15, "fine {a_fine} m^2 (the block is 5 cells deep)");
+    // The cell count doubles with each halving in the plane, the area per unit depth does not.
+    assert_eq!(a_fine / 0.0125, a_coarse / 0.025);
+}
+
+#[test]
+fn the_crack_share_on_a_field_interface_is_one_on_it_and_the_interface_fraction_across_it() {
+    let lattice = square(40, 4);
+    // A field whose left half is selected: its interface is the plane between columns 19 and 20.
+    let selected: Vec<bool> = (0..lattice.len()).map(|i| lattice.cell(i)[0] < 20).collect();
+    let interface = interface_cells(&lattice, &selected);
+    assert_eq!(interface.iter().filter(|&&c| c).count(), 2 * 40 * 4, "the two columns beside the plane");
+    let crack =
+        |on: &dyn Fn([usize; 3]) -> bool| -> Vec<bool> { (0..lattice.len()).map(|i| on(lattice.cell(i))).collect() };
+    // A crack along the interface lies on it; one across it crosses it in 2 of its 40 cells, as a
+    // crack that ignored the field would, and as the fully cracked block does.
+    assert_eq!(interface_share(&crack(&|c| c[0] == 20), &interface), 1.0);
+    assert_eq!(interface_share(&crack(&|c| c[1] == 7), &interface), 2.0 / 40.0);
+    assert_eq!(interface_share(&crack(&|_| true), &interface), 2.0 / 40.0);
+    assert!(interface_share(&crack(&|_| false), &interface).is_nan(), "no crack: no share");
+    // On the laminar projection, whose interfaces cross the target: a crack along the y-extruded
+    // field's interfaces lies on them; a fully cracked block gives their volume fraction.
+    let lattice = Lattice { origin: [0.0; 3], counts: [90, 90, 10], spacing: 0.005 };
+    let spec = FieldSpec {
+        field: FieldType::LaminarProjection,
+        distribution: FactorDistribution::Uniform { amplitude: 0.2 },
+        channel: Channel::Weights,
+        selected_fraction: 0.3,
+        feature_size: 0.05,
+        noise: NoiseKind::Fbm,
+        octaves: 4,
+        laminar_axis: LaminarAxis::Y,
+        grains: None,
+        seed: 5,
+    };
+    let field = heterogeneity::sample(&spec, &lattice);
+    let interface = interface_cells(&lattice, &field.selected);
+    let fraction = interface.iter().filter(|&&c| c).count() as f64 / lattice.len() as f64;
+    assert!(fraction > 0.0 && fraction < 1.0, "interface fraction {fraction}");
+    assert_eq!(interface_share(&vec![true; lattice.len()], &interface), fraction);
+    assert_eq!(interface_share(&interface, &interface), 1.0);
 }
 
 #[test]
