@@ -3,7 +3,7 @@
 //! A job's id is a versioned hash of its canonical key (the fully resolved scene, sampled values
 //! included, and the seed), so it is the same on every run and machine.
 
-use super::spec::{Campaign, CampaignError, SeedScope, check_scene, scene_key, set_path};
+use super::spec::{Campaign, CampaignError, NULL_FIELD, SeedScope, check_scene, scene_key, set_path};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -224,6 +224,8 @@ fn expand_jobs(campaign: &Campaign) -> Result<Plan, String> {
             }
         }
     }
+    let null_jobs = null_jobs(campaign, &jobs)?;
+    jobs.extend(null_jobs);
     let mut factors: Vec<String> = campaign.grid.iter().map(|(k, v)| format!("{} {k}", v.len())).collect();
     if !campaign.zip.is_empty() {
         let keys: Vec<&str> = campaign.zip.iter().map(|(k, _)| k.as_str()).collect();
@@ -233,8 +235,44 @@ fn expand_jobs(campaign: &Campaign) -> Result<Plan, String> {
         factors.push(format!("{sample_points} {} points", sample.method.name()));
     }
     factors.push(format!("{} replicates", campaign.replicates));
-    let description = format!("{} = {} jobs", factors.join(" x "), jobs.len());
+    let null = campaign.null.map_or(String::new(), |n| format!(" + the null group, {} packings a point", n.packings));
+    let description = format!("{}{null} = {} jobs", factors.join(" x "), jobs.len());
     let ids: Vec<&str> = jobs.iter().map(|j| j.id.as_str()).collect();
     let hash = hash_hex(&format!("heterosph-plan-v1/{}/{}", campaign.name, ids.join(",")));
     Ok(Plan { campaign: campaign.name.clone(), description, hash, jobs })
+}
+
+/// The null group ([null]): at every point of the grid and zip (the cells without their field type),
+/// the homogeneous material on `packings` jittered packings, each packing's seed drawn from the
+/// master seed and the point. Their field is `NULL_FIELD`, so the statistics group them apart.
+fn null_jobs(campaign: &Campaign, jobs: &[Job]) -> Result<Vec<Job>, String> {
+    let Some(null) = campaign.null else { return Ok(Vec::new()) };
+    let mut points: Vec<Vec<(String, toml::Value)>> = Vec::new();
+    for job in jobs {
+        let point: Vec<_> = job.cell.iter().filter(|(k, _)| scene_key(k) != "heterogeneity.field").cloned().collect();
+        if !points.contains(&point) {
+            points.push(point);
+        }
+    }
+    let mut out = Vec::new();
+    for point in points {
+        let point_text = canonical_json(&toml::Value::Table(point.iter().cloned().collect()))?;
+        for packing in 0..null.packings {
+            // The homogeneous material: no heterogeneity, whatever [set] or the point give it.
+            let mut scene = campaign.base_scene.clone();
+            scene.remove("heterogeneity");
+            for (key, value) in point.iter().filter(|(k, _)| !scene_key(k).starts_with("heterogeneity.")) {
+                set_path(&mut scene, &scene_key(key), value.clone())?;
+            }
+            let seed = seed_of(&format!("heterosph-null-v1/{}/{point_text}/{packing}", campaign.master_seed));
+            set_path(&mut scene, "block.jitter_spacings", toml::Value::Float(null.jitter_spacings))?;
+            set_path(&mut scene, "block.jitter_seed", toml::Value::Integer(seed as i64))?;
+            check_scene(&scene, &campaign.path)
+                .map_err(|e| format!("null job with {point_text}, packing {packing}: {e}"))?;
+            let mut job = job_of(jobs.len() + out.len(), point.clone(), None, Vec::new(), packing, seed, scene)?;
+            job.field = NULL_FIELD.to_string();
+            out.push(job);
+        }
+    }
+    Ok(out)
 }

@@ -39,7 +39,28 @@ pub struct CampaignFile {
     pub output: OutputFile,
     /// Monte Carlo or Latin hypercube draws of continuous parameters, crossed with the cells.
     pub sample: Option<SampleFile>,
+    /// The discretisation's own noise as a group of its own: the homogeneous material on jittered packings.
+    pub null: Option<NullFile>,
 }
+
+/// The `[null]` section: `packings` jittered packings of the homogeneous material at every point of
+/// the grid, their particles moved by up to `jitter_spacings` (as `[block] jitter_spacings`).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NullFile {
+    pub packings: i64,
+    pub jitter_spacings: f64,
+}
+
+/// The null group: the homogeneous material on `packings` jittered packings at every point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Null {
+    pub packings: usize,
+    pub jitter_spacings: f64,
+}
+
+/// The field name of the null group's jobs.
+pub const NULL_FIELD: &str = "null";
 
 /// The `[output]` section: which jobs write ParaView frames, and how often.
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
@@ -176,6 +197,7 @@ pub struct Campaign {
     pub zip: Vec<(String, Vec<toml::Value>)>,
     pub output: Output,
     pub sample: Option<Sample>,
+    pub null: Option<Null>,
 }
 
 /// Scene key paths: "field" is the heterogeneity's field type.
@@ -296,6 +318,7 @@ impl Campaign {
         if let Some(sample) = &sample {
             check_sample_points(sample, &reference, path).map_err(bad)?;
         }
+        let null = file.null.as_ref().map(|n| validate_null(n, &file)).transpose().map_err(bad)?;
         Ok(Campaign {
             name: file.name.clone(),
             path: path.into(),
@@ -309,8 +332,30 @@ impl Campaign {
             zip: file.zip.into_iter().collect(),
             output,
             sample,
+            null,
         })
     }
+}
+
+/// A spread needs two packings; a jitter beyond a quarter spacing is refused by the scene too
+/// (neighbours closer than half a spacing).
+fn validate_null(null: &NullFile, file: &CampaignFile) -> Result<Null, String> {
+    if null.packings < 2 {
+        return Err(format!("[null] packings = {}: must be at least 2 (a spread needs two)", null.packings));
+    }
+    if !(null.jitter_spacings > 0.0 && null.jitter_spacings <= 0.25) {
+        return Err(format!(
+            "[null] jitter_spacings = {}: must be within (0, 0.25], as [block] jitter_spacings",
+            null.jitter_spacings
+        ));
+    }
+    if file.sample.is_some() {
+        return Err("[null]: not with [sample] (the null group is drawn per grid point, not per sample point)".into());
+    }
+    if file.grid.keys().chain(file.zip.keys()).any(|k| k.starts_with("block.jitter")) {
+        return Err("[null]: the grid or zip varies block.jitter_*, which the null group sets itself".into());
+    }
+    Ok(Null { packings: null.packings as usize, jitter_spacings: null.jitter_spacings })
 }
 
 /// The value at a dotted key path, if there is one.

@@ -73,7 +73,7 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
 }
 
 pub fn write_stats(path: &Path, stats: &[MetricStats]) -> Result<()> {
-    let columns = vec![
+    let mut columns = vec![
         text("field", stats.iter().map(|s| s.field.clone())),
         text("point", stats.iter().map(|s| s.point.clone())),
         text("metric", stats.iter().map(|s| s.metric.clone())),
@@ -88,6 +88,23 @@ pub fn write_stats(path: &Path, stats: &[MetricStats]) -> Result<()> {
         Column::new("mann_whitney_p".into(), stats.iter().map(|s| s.mann_whitney_p).collect::<Vec<Option<f64>>>()),
         Column::new("ks_p".into(), stats.iter().map(|s| s.ks_p).collect::<Vec<Option<f64>>>()),
     ];
+    let optional = |name: &str, value: &dyn Fn(&MetricStats) -> Option<f64>| {
+        Column::new(name.into(), stats.iter().map(value).collect::<Vec<Option<f64>>>())
+    };
+    columns.extend([
+        optional("effect_vs_homogeneous", &|s| s.effect_vs_homogeneous.map(|e| e.difference)),
+        optional("effect_vs_homogeneous_ci95_lo", &|s| s.effect_vs_homogeneous.map(|e| e.ci95_lo)),
+        optional("effect_vs_homogeneous_ci95_hi", &|s| s.effect_vs_homogeneous.map(|e| e.ci95_hi)),
+        optional("null_mann_whitney_p", &|s| s.null_mann_whitney_p),
+        optional("null_ks_p", &|s| s.null_ks_p),
+        optional("effect_vs_null", &|s| s.effect_vs_null.map(|e| e.difference)),
+        optional("effect_vs_null_ci95_lo", &|s| s.effect_vs_null.map(|e| e.ci95_lo)),
+        optional("effect_vs_null_ci95_hi", &|s| s.effect_vs_null.map(|e| e.ci95_hi)),
+        Column::new(
+            "beyond_null_noise".into(),
+            stats.iter().map(|s| s.effect_vs_null.map(|e| e.significant())).collect::<Vec<Option<bool>>>(),
+        ),
+    ]);
     write(path, DataFrame::new_infer_height(columns)?)
 }
 

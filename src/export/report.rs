@@ -317,14 +317,20 @@ fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usi
     }
     md += "## Statistics\n\nPer field type (and parameter point) and metric: the mean with its Student-t 95 % interval, \
            the 5/50/95 % quantiles, and p-values against the homogeneous jobs of the same point (Mann-Whitney U, \
-           two-sample Kolmogorov-Smirnov).\n\n";
-    md += "| field | point | metric | n | mean | std | ci95 lo | ci95 hi | p05 | p50 | p95 | MW p | KS p |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+           two-sample Kolmogorov-Smirnov). Where the campaign has a null group (`[null]`: the homogeneous material \
+           on jittered packings, the discretisation's own noise), the same against it, and the difference of the \
+           means with its Welch 95 % interval: *beyond noise* where that interval excludes zero.\n\n";
+    md += "| field | point | metric | n | mean | std | ci95 lo | ci95 hi | p05 | p50 | p95 | MW p | KS p | null MW p | null KS p | mean - null (95 %) | beyond noise |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     let p = |v: Option<f64>| v.map_or("".into(), number);
     for s in summary::statistics(rows) {
+        let effect = s.effect_vs_null.map_or(String::new(), |e| {
+            format!("{} ({} to {})", number(e.difference), number(e.ci95_lo), number(e.ci95_hi))
+        });
+        let beyond = s.effect_vs_null.map_or("", |e| if e.significant() { "yes" } else { "no" });
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {effect} | {beyond} |",
             s.field,
             s.point,
             s.metric,
@@ -337,7 +343,9 @@ fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usi
             number(s.p50),
             number(s.p95),
             p(s.mann_whitney_p),
-            p(s.ks_p)
+            p(s.ks_p),
+            p(s.null_mann_whitney_p),
+            p(s.null_ks_p),
         );
     }
     md += "\n## Jobs\n\n| # | job id | field | point | replicate | seed | status | outcome | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";

@@ -176,15 +176,44 @@ pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
 
 /// stats.csv: one row per group x metric.
 pub fn stats_csv(stats: &[MetricStats]) -> String {
-    let header = "field,point,metric,n,mean,std,ci95_lo,ci95_hi,p05,p50,p95,mann_whitney_p,ks_p".split(',');
+    let header = [
+        "field",
+        "point",
+        "metric",
+        "n",
+        "mean",
+        "std",
+        "ci95_lo",
+        "ci95_hi",
+        "p05",
+        "p50",
+        "p95",
+        "mann_whitney_p",
+        "ks_p",
+        "effect_vs_homogeneous",
+        "effect_vs_homogeneous_ci95_lo",
+        "effect_vs_homogeneous_ci95_hi",
+        "null_mann_whitney_p",
+        "null_ks_p",
+        "effect_vs_null",
+        "effect_vs_null_ci95_lo",
+        "effect_vs_null_ci95_hi",
+        "beyond_null_noise",
+    ];
     let opt = |p: Option<f64>| p.map_or(String::new(), |v| format!("{v}"));
+    let effect =
+        |e: Option<stats::Effect>| [e.map(|e| e.difference), e.map(|e| e.ci95_lo), e.map(|e| e.ci95_hi)].map(opt);
     let rows = stats.iter().map(|s| {
         let mut cells = vec![s.field.clone(), s.point.clone(), s.metric.to_string(), s.n.to_string()];
         cells.extend([s.mean, s.std, s.ci95_lo, s.ci95_hi, s.p05, s.p50, s.p95].map(|v| format!("{v}")));
         cells.extend([opt(s.mann_whitney_p), opt(s.ks_p)]);
+        cells.extend(effect(s.effect_vs_homogeneous));
+        cells.extend([opt(s.null_mann_whitney_p), opt(s.null_ks_p)]);
+        cells.extend(effect(s.effect_vs_null));
+        cells.push(s.effect_vs_null.map_or(String::new(), |e| e.significant().to_string()));
         cells
     });
-    csv_text(std::iter::once(header.map(String::from).collect()).chain(rows))
+    csv_text(std::iter::once(header.map(String::from).to_vec()).chain(rows))
 }
 
 /// Aggregates the rows into statistics.

@@ -484,6 +484,56 @@ fn a_rod_still_inside_at_the_end_time_has_no_residual_velocity() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A campaign's null group: the homogeneous material on jittered packings at every point, run with
+/// the rest, and every field type compared with it in stats.csv.
+#[test]
+fn the_null_group_is_planned_run_and_compared_with_every_field() {
+    let dir = temp_dir("null");
+    let path = quick_campaign(&dir, "null", "[null]\npackings = 3\njitter_spacings = 0.2\n");
+    let plan = plan::expand(&Campaign::load(&path).unwrap()).unwrap();
+    assert_eq!(plan.jobs.len(), 9, "{}", plan.description);
+    assert!(plan.description.ends_with("+ the null group, 3 packings a point = 9 jobs"), "{}", plan.description);
+    let null: Vec<_> = plan.jobs.iter().filter(|j| j.field == "null").collect();
+    assert_eq!(null.len(), 3);
+    let seeds: std::collections::BTreeSet<i64> = null
+        .iter()
+        .map(|j| {
+            let block = j.scene["block"].as_table().unwrap();
+            assert_eq!(block["jitter_spacings"].as_float(), Some(0.2));
+            assert!(!j.scene.contains_key("heterogeneity"), "the null is the homogeneous material");
+            block["jitter_seed"].as_integer().unwrap()
+        })
+        .collect();
+    assert_eq!(seeds.len(), 3, "three packings, not one");
+    let out = dir.join("out");
+    let run = heterosph().args(["submit", "--threads", "2", "--out"]).arg(&out).arg(&path).output().unwrap();
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    assert_eq!(heterosph().args(["export", "--format", "csv"]).arg(&out).status().unwrap().code(), Some(0));
+    let stats = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    let header: Vec<&str> = stats.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap_or_else(|| panic!("no column {name}"));
+    let row = |field: &str, metric: &str| -> Vec<String> {
+        let line = stats.lines().find(|l| l.starts_with(&format!("{field},,{metric},"))).unwrap();
+        line.split(',').map(String::from).collect()
+    };
+    // The packings differ, so the null has a spread: the discretisation's own noise.
+    let null = row("null", "damaged_fraction_1");
+    assert_eq!(null[column("n")], "3");
+    assert!(null[column("std")].parse::<f64>().unwrap() > 0.0, "{null:?}");
+    assert_eq!(null[column("beyond_null_noise")], "", "the null is not compared with itself");
+    for field in ["random", "depth_projection", "homogeneous"] {
+        let r = row(field, "damaged_fraction_1");
+        let (lo, hi) = (column("effect_vs_null_ci95_lo"), column("effect_vs_null_ci95_hi"));
+        let (lo, hi) = (r[lo].parse::<f64>().unwrap(), r[hi].parse::<f64>().unwrap());
+        let beyond = r[column("beyond_null_noise")].parse::<bool>().unwrap();
+        assert_eq!(beyond, lo > 0.0 || hi < 0.0, "{field}: {r:?}");
+        // Two groups of at least two: the p-values too; the regular lattice is one simulation.
+        let p = &r[column("null_mann_whitney_p")];
+        assert_eq!(p.is_empty(), field == "homogeneous", "{field}: {r:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A whole-campaign submit and a shard of it would run the same jobs: whichever starts second is
 /// refused (both ran before), while shards beside each other still run.
 #[test]
