@@ -20,8 +20,8 @@ pub enum JobStatus {
 
 /// The version this build writes and reads. 1: the campaign pool's records before the version
 /// existed (no `schema_version`, failures as free text); 2: the one record, with `build` and the
-/// typed `failure`.
-pub const SCHEMA_VERSION: u64 = 2;
+/// typed `failure`; 3: the metrics' `cracks`, the measures of the paper's crack claims.
+pub const SCHEMA_VERSION: u64 = 3;
 
 /// The code a record came from: the commit the binary was built from and whether the tree differed
 /// from it (`build.rs`); "unknown" / null outside a git checkout.
@@ -189,7 +189,11 @@ pub fn parse(text: &str) -> Result<RunRecord, String> {
         Some(v) => v.as_u64().ok_or_else(|| format!("has schema_version {v}, not a whole number"))?,
     };
     match version {
-        1 => upgrade_from_1(&mut value)?,
+        1 => {
+            upgrade_from_1(&mut value)?;
+            upgrade_from_2(&mut value);
+        }
+        2 => upgrade_from_2(&mut value),
         SCHEMA_VERSION => {}
         v => {
             return Err(format!(
@@ -244,7 +248,7 @@ fn upgrade_from_1(value: &mut serde_json::Value) -> Result<(), String> {
         Some(other) => return Err(format!("is schema version 1 with a reason {other} that is not text")),
     };
     object.insert("failure".into(), failure);
-    object.insert("schema_version".into(), json!(SCHEMA_VERSION));
+    object.insert("schema_version".into(), json!(2));
     object.entry("tool").or_insert(json!("heterosph"));
     object.entry("version").or_insert(json!("unknown (schema version 1)"));
     object.entry("build").or_insert(json!({"commit": "unknown", "dirty": null}));
@@ -254,6 +258,16 @@ fn upgrade_from_1(value: &mut serde_json::Value) -> Result<(), String> {
         metrics.entry("coarse_asymmetry_index").or_insert(json!(coarse));
     }
     Ok(())
+}
+
+/// Version 2 to 3: the crack claims were not measured, so they are none (null), not made up; the rest
+/// reads as it is.
+fn upgrade_from_2(value: &mut serde_json::Value) {
+    let object = value.as_object_mut().expect("checked to be an object");
+    if let Some(serde_json::Value::Object(metrics)) = object.get_mut("metrics") {
+        metrics.entry("cracks").or_insert(serde_json::Value::Null);
+    }
+    object.insert("schema_version".into(), serde_json::json!(SCHEMA_VERSION));
 }
 
 /// A version-1 reason, as the pool wrote it, in its kind.

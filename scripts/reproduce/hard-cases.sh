@@ -70,8 +70,8 @@ for name in names:
         print(f"| {name} | | no result.json (setup refused or not run: see its log) | | | | | | | | |")
         continue
     record = json.loads(path.read_text())
-    if record.get("schema_version") != 2:
-        sys.exit(f"{path}: schema version {record.get('schema_version', 1)}; this script reads version 2 (src/record.rs)")
+    if record.get("schema_version") not in (2, 3):
+        sys.exit(f"{path}: schema version {record.get('schema_version', 1)}; this script reads versions 2 and 3 (src/record.rs)")
     r = record["summary"]
     stop = r["stop_reason"]
     stop = stop["kind"] + (f" ({stop['detail']})" if stop.get("detail") else "")

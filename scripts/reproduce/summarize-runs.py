@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Prints a markdown table of the runs under a directory, for docs/RESULTS.md: each DIR/*/result.json
 (`heterosph simulate --out DIR/NAME`) or DIR/jobs/*/result.json (a campaign). Reads the result record's
-schema version 2 (src/record.rs) and refuses any other.
+schema versions 2 and 3 (src/record.rs) and refuses any other.
 Usage: scripts/reproduce/summarize-runs.py results/field-types"""
 import json
 import pathlib
@@ -12,8 +12,8 @@ print("| run | stop | wall (s) | V_r (m/s) | damaged | mean D | cracks | deleted
 print("|---|---|---|---|---|---|---|---|---|---|---|")
 for result in sorted([*root.glob("*/result.json"), *root.glob("jobs/*/result.json")]):
     r = json.loads(result.read_text())
-    if r.get("schema_version") != 2:
-        sys.exit(f"{result}: schema version {r.get('schema_version', 1)}; this script reads version 2")
+    if r.get("schema_version") not in (2, 3):
+        sys.exit(f"{result}: schema version {r.get('schema_version', 1)}; this script reads versions 2 and 3")
     if r["status"] != "ok":
         print(f"| {result.parent.name} | failed: {r['failure']['kind']} | {r['wall_time_s']:.0f} | | | | | | | | |")
         continue

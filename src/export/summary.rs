@@ -17,7 +17,7 @@ type MetricOf = fn(&Metrics, &RunSummary) -> f64;
 
 /// The metrics a summary row carries: column name and where the record holds it. A run without a
 /// projectile, or one still inside at the end time, has no residual velocity: NaN.
-pub const METRICS: [(&str, MetricOf); 10] = [
+pub const METRICS: [(&str, MetricOf); 13] = [
     ("residual_velocity_m_s", |m, _| m.projectile.map_or(f64::NAN, |p| p.residual_velocity_m_s)),
     ("damaged_fraction_1", |m, _| m.damage.damaged_fraction_1),
     ("mean_damage_1", |m, _| m.damage.mean_damage_1),
@@ -28,6 +28,9 @@ pub const METRICS: [(&str, MetricOf); 10] = [
     ("coarse_asymmetry_index_1", |m, _| m.coarse_asymmetry_index),
     ("fourfold_fraction_1", |m, _| m.angular_spectrum.as_ref().map_or(f64::NAN, |a| a.fourfold_fraction_1)),
     ("energy_error_1", |_, s| s.max_relative_energy_error),
+    ("major_crack_count_1", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.major_crack_count as f64)),
+    ("major_crack_area_m2", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.major_crack_area_m2)),
+    ("interface_share_1", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.interface_share_1)),
 ];
 
 /// One job's row.

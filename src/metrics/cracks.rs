@@ -3,8 +3,51 @@
 //! area on the interfaces of a field (c) "breaks at the interface of the transition of the laminar
 //! field"). Pure functions of cracked cells on the lattice.
 
+use crate::nan;
 use crate::scene::Lattice;
 use serde::{Deserialize, Serialize};
+
+/// The crack measures of the paper's claims for one run (result.json's `metrics.cracks`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct CrackClaims {
+    /// The least span of a major crack: two projectile diameters (m).
+    #[serde(deserialize_with = "nan::f64")]
+    pub min_span_m: f64,
+    pub major_crack_count: usize,
+    /// The major cracks' cracked volume over the spacing (m^2).
+    #[serde(deserialize_with = "nan::f64")]
+    pub major_crack_area_m2: f64,
+    /// Each major crack's span (m), largest first.
+    #[serde(deserialize_with = "nan::vec")]
+    pub major_crack_spans_m: Vec<f64>,
+    /// The share of the cracked cells within one spacing of an interface of the run's field; NaN
+    /// (null) for a field without interfaces (homogeneous, random) or a block without cracks.
+    #[serde(deserialize_with = "nan::f64")]
+    pub interface_share_1: f64,
+    /// The volume fraction of those interface cells: the share of a crack placed anywhere.
+    #[serde(deserialize_with = "nan::f64")]
+    pub interface_fraction_1: f64,
+}
+
+/// The claims' measures of `cracked` cells, with `selected` the field's selection per cell (None
+/// without a field).
+pub fn claims(lattice: &Lattice, cracked: &[bool], diameter_m: f64, selected: Option<&[bool]>) -> CrackClaims {
+    let min_span_m = 2.0 * diameter_m;
+    let major = major_cracks(lattice, cracked, min_span_m);
+    let interface = selected.map(|s| interface_cells(lattice, s)).filter(|i| i.iter().any(|&c| c));
+    let (interface_share_1, interface_fraction_1) = match &interface {
+        Some(i) => (interface_share(cracked, i), i.iter().filter(|&&c| c).count() as f64 / i.len() as f64),
+        None => (f64::NAN, f64::NAN),
+    };
+    CrackClaims {
+        min_span_m,
+        major_crack_count: major.count,
+        major_crack_area_m2: major.crack_area_m2,
+        major_crack_spans_m: major.spans_m,
+        interface_share_1,
+        interface_fraction_1,
+    }
+}
 
 /// In-plane directions over which a crack's span is measured: every 180/16 = 11.25 degrees, so the
 /// span found is within 1 - cos(5.625 deg) = 0.48 % of the largest distance between two of its cells.

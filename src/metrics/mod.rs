@@ -106,6 +106,10 @@ pub struct Metrics {
     pub coarse_asymmetry_index: f64,
     #[serde(deserialize_with = "nan::present")]
     pub angular_spectrum: Option<AngularSpectrum>,
+    /// The measures of the paper's crack claims (`cracks.rs`); none without a projectile, or in a
+    /// record older than schema version 3.
+    #[serde(deserialize_with = "nan::present")]
+    pub cracks: Option<cracks::CrackClaims>,
     /// The damage field D at the output time on the lattice's cells, in cell order (see
     /// `lattice_counts`): each cell's particle, or on a turned lattice the particle nearest its site.
     #[serde(deserialize_with = "nan::vec")]
@@ -135,6 +139,11 @@ pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metric
             scene.projectile.map_or(f64::NAN, |p| p.shape.radius / lattice.spacing),
         ),
         angular_spectrum: scene.projectile.map(|p| angular_spectrum(lattice, &damage, centre, 2.0 * p.shape.radius)),
+        cracks: scene.projectile.map(|p| {
+            let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
+            let field = scene.field();
+            cracks::claims(lattice, &cracked, 2.0 * p.shape.radius, field.as_ref().map(|f| f.selected.as_slice()))
+        }),
         damage_field: damage,
         lattice_counts: lattice.counts,
     }

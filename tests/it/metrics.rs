@@ -211,6 +211,15 @@ fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_dam
         summary.max_relative_energy_error
     );
     assert!(p.perforated && p.residual_velocity_m_s > 0.0 && p.residual_velocity_m_s < 500.0);
+    // The crack claims of the run: major cracks are cracks (at most as many, their area at most the
+    // cracked volume over the spacing), each spanning two 25.4 mm diameters; a homogeneous block
+    // has no field interface to crack along.
+    let c = m.cracks.as_ref().unwrap();
+    let cracked_area = m.damage.damaged_fraction_1 * 0.45 * 0.45 * 0.05 / 0.01;
+    assert!(c.major_crack_count <= m.damage.crack_count, "{c:?}");
+    assert!(c.major_crack_area_m2 <= cracked_area * (1.0 + 1e-9), "{c:?} against {cracked_area} m^2");
+    assert!((c.min_span_m - 0.0508).abs() < 1e-12 && c.major_crack_spans_m.iter().all(|&s| s >= c.min_span_m));
+    assert!(c.interface_share_1.is_nan() && c.interface_fraction_1.is_nan(), "{c:?}");
     // The gate: the balance closes within 2 % of the initial kinetic energy, every term booked.
     let e = summary.energy;
     assert!(e.balance_error_j().abs() < 0.02 * e.initial_j, "{e:?}");
