@@ -353,18 +353,20 @@ fn parquet_tables_open_in_pyarrow() {
     let out = dir.join("out");
     assert_eq!(heterosph().args(["submit", "--out"]).arg(&out).arg(&path).status().unwrap().code(), Some(0));
     assert_eq!(heterosph().arg("export").arg(&out).status().unwrap().code(), Some(0));
-    // Three field types x ten metrics, less the residual velocity: the 50 us runs end with the rod
-    // still inside, so it has no value to count.
+    // Three field types x thirteen metrics, less those without a value to count: the residual
+    // velocity (the 50 us runs end with the rod still inside), and the interface share of the
+    // homogeneous and random fields (they have no interfaces). 11 + 11 + 12.
     let script = format!(
         "import pyarrow as pa, pyarrow.parquet as pq\n\
          s = pq.read_table({summary:?})\n\
          assert s.num_rows == 6, s.num_rows\n\
          assert s.schema.field('projectile.speed_m_s').type == pa.float64(), s.schema\n\
          assert s.column('projectile.speed_m_s').to_pylist() == [500.0] * 6\n\
-         for c in ['job_id', 'field', 'status', 'outcome', 'residual_velocity_m_s', 'asymmetry_index_1', 'coarse_asymmetry_index_1', 'damaged_fraction_1']:\n    assert c in s.column_names, c\n\
+         for c in ['job_id', 'field', 'status', 'outcome', 'residual_velocity_m_s', 'asymmetry_index_1', 'coarse_asymmetry_index_1', 'damaged_fraction_1', 'major_crack_area_m2', 'interface_share_1']:\n    assert c in s.column_names, c\n\
          st = pq.read_table({stats:?})\n\
-         assert st.num_rows == 3 * 9, st.num_rows\n\
-         assert {{'mean', 'ci95_lo', 'ci95_hi', 'p05', 'p50', 'p95', 'mann_whitney_p', 'ks_p'}} <= set(st.column_names)\n\
+         assert st.num_rows == 34, st.num_rows\n\
+         assert {{'mean', 'ci95_lo', 'ci95_hi', 'p05', 'p50', 'p95', 'mann_whitney_p', 'ks_p', 'effect_vs_homogeneous', 'null_mann_whitney_p', 'effect_vs_null', 'beyond_null_noise'}} <= set(st.column_names)\n\
+         assert st.schema.field('beyond_null_noise').type == pa.bool_(), st.schema\n\
          h = pq.read_table({histories:?})\n\
          assert h.num_rows > 6 * 10 and 't_s' in h.column_names\n\
          print('pyarrow ok', s.num_rows, st.num_rows, h.num_rows)\n",
