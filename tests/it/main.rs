@@ -2,7 +2,6 @@
 
 mod campaign;
 mod cli;
-mod compression;
 mod concrete;
 mod contact;
 mod convergence;

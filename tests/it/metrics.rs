@@ -2,12 +2,12 @@
 //! crack share on a field's interfaces, D4 asymmetry indices and the angular spectrum; and the coarse
 //! paper target end to end (energy balance, perforation, symmetry).
 
-use crate::support::repo_path;
+use crate::support::coarse_paper_target;
 use heterosph::heterogeneity::{self, Channel, FactorDistribution, FieldSpec, FieldType, LaminarAxis, NoiseKind};
 use heterosph::metrics::cracks::{interface_cells, interface_share, major_cracks};
 use heterosph::metrics::{self, crack_components};
-use heterosph::scene::{Lattice, Scene};
-use heterosph::solver::{RunSummary, Simulation, StopReason};
+use heterosph::scene::Lattice;
+use heterosph::solver::StopReason;
 
 fn square(n: usize, nz: usize) -> Lattice {
     Lattice { origin: [0.0; 3], counts: [n, n, nz], spacing: 0.01 }
@@ -180,22 +180,6 @@ fn angular_spectrum_separates_fourfold_from_one_sided_damage() {
     assert_eq!(r.radial_crack_count, 1);
 }
 
-/// The paper target at 10 mm (45 x 45 x 5 particles: the same physics, 8x fewer particles), ending at
-/// `end_time_s` (a TOML number) with `block` and `numerics` added to its [block] and [numerics], run:
-/// its summary and metrics.
-fn coarse_paper_target(end_time_s: &str, block: &str, numerics: &str) -> (RunSummary, metrics::Metrics) {
-    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
-        .unwrap()
-        .replace("spacing_m = 0.005", &format!("spacing_m = 0.01\n{block}"))
-        .replace("end_time_s = 300e-6", &format!("end_time_s = {end_time_s}"))
-        .replace("[numerics]", &format!("[numerics]\n{numerics}"));
-    let scene = Scene::parse(&text, std::path::Path::new("paper-target-coarse.toml")).unwrap();
-    let mut sim = Simulation::new(scene.setup()).unwrap();
-    let summary = sim.run();
-    let m = metrics::evaluate(&scene, &sim, &summary);
-    (summary, m)
-}
-
 #[test]
 fn coarse_paper_target_perforates_with_a_closed_energy_balance_and_symmetric_damage() {
     let (summary, m) = coarse_paper_target("300e-6", "", "");
@@ -335,50 +319,4 @@ fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
         // The energy gate of docs/MODEL.md §6.
         assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
     }
-}
-
-#[test]
-#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
-fn a_jittered_packing_perforates_with_a_closed_balance_and_breaks_the_symmetry() {
-    // The most irregular packing a scene may ask for, with bonds cut by stretch (the Hanchak model):
-    // every neighbourhood differs, so this is the hard case for the shape matrices and the contact.
-    let (_, regular) = coarse_paper_target("300e-6", "", "separation = \"stretch\"");
-    let (summary, m) = coarse_paper_target("300e-6", "jitter_spacings = 0.25", "separation = \"stretch\"");
-    let (v_regular, v) =
-        (regular.projectile.unwrap().residual_velocity_m_s, m.projectile.unwrap().residual_velocity_m_s);
-    println!(
-        "jittered: {:?}, V_r {v:.1} m/s (regular {v_regular:.1}), A {:.2e} (regular {:.2e}), energy error {:.2e}",
-        summary.stop_reason,
-        m.symmetry.asymmetry_index,
-        regular.symmetry.asymmetry_index,
-        summary.max_relative_energy_error
-    );
-    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
-    assert!(m.projectile.unwrap().perforated);
-    // The energy gate of docs/MODEL.md §6.
-    assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
-    // The packing reached the solver: the regular plate keeps its D4 symmetry to round-off (< 1e-6,
-    // as above), the jittered one cracks along its own weak paths (0.21 measured; 0.01 is far above
-    // round-off and far below it).
-    assert!(regular.symmetry.asymmetry_index < 1e-6 && m.symmetry.asymmetry_index > 0.01, "{:?}", m.symmetry);
-}
-
-#[test]
-#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
-fn a_turned_lattice_perforates_with_a_closed_balance() {
-    // The lattice turned by 30 degrees about the impact axis and cut to the block: the rod meets rows
-    // that no longer run along the block's edges, and the fixed edges are ragged. The same gates as
-    // the jittered packing's (the cracks' turn is measured at full scale, docs/VALIDATION.md).
-    let (summary, m) = coarse_paper_target("300e-6", "lattice_angle_deg = 30", "separation = \"stretch\"");
-    println!(
-        "turned: {:?}, V_r {:.1} m/s, A {:.2e}, energy error {:.2e}",
-        summary.stop_reason,
-        m.projectile.unwrap().residual_velocity_m_s,
-        m.symmetry.asymmetry_index,
-        summary.max_relative_energy_error
-    );
-    assert!(!matches!(summary.stop_reason, StopReason::Diverged(_)), "{:?}", summary.stop_reason);
-    assert!(m.projectile.unwrap().perforated);
-    // The energy gate of docs/MODEL.md §6.
-    assert!(summary.max_relative_energy_error < 0.02, "energy error {}", summary.max_relative_energy_error);
 }

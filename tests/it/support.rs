@@ -1,7 +1,8 @@
 //! Shared test scaffolding: scenes from text, seeded random weights.
 
+use heterosph::metrics;
 use heterosph::scene::Scene;
-use heterosph::solver::Setup;
+use heterosph::solver::{RunSummary, Setup, Simulation};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
@@ -90,4 +91,48 @@ pub fn summary_rows_without_timing(dir: &Path) -> Vec<String> {
             cells.join(",")
         }))
         .collect()
+}
+
+/// Every job's result.json, keyed by job id, without the wall-clock fields.
+pub fn results(dir: &Path) -> std::collections::BTreeMap<String, serde_json::Value> {
+    let mut out = std::collections::BTreeMap::new();
+    for entry in std::fs::read_dir(dir.join("jobs")).unwrap() {
+        let path = entry.unwrap().path().join("result.json");
+        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        // Provenance, not results: which run a same-physics job's result came from depends on timing.
+        for provenance in ["wall_time_s", "setup_wall_time_s", "result_of"] {
+            v.as_object_mut().unwrap().remove(provenance);
+        }
+        let summary = v["summary"].as_object_mut().unwrap();
+        for timing in ["wall_time_s", "particle_steps_per_s", "threads", "phase_times"] {
+            summary.remove(timing);
+        }
+        out.insert(v["job_id"].as_str().unwrap().to_string(), v);
+    }
+    out
+}
+
+pub fn results_raw(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_dir(dir.join("jobs"))
+        .unwrap()
+        .map(|e| {
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path().join("result.json")).unwrap()).unwrap()
+        })
+        .collect()
+}
+
+/// The paper target at 10 mm (45 x 45 x 5 particles: the same physics, 8x fewer particles), ending at
+/// `end_time_s` (a TOML number) with `block` and `numerics` added to its [block] and [numerics], run:
+/// its summary and metrics.
+pub fn coarse_paper_target(end_time_s: &str, block: &str, numerics: &str) -> (RunSummary, metrics::Metrics) {
+    let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
+        .unwrap()
+        .replace("spacing_m = 0.005", &format!("spacing_m = 0.01\n{block}"))
+        .replace("end_time_s = 300e-6", &format!("end_time_s = {end_time_s}"))
+        .replace("[numerics]", &format!("[numerics]\n{numerics}"));
+    let scene = Scene::parse(&text, std::path::Path::new("paper-target-coarse.toml")).unwrap();
+    let mut sim = Simulation::new(scene.setup()).unwrap();
+    let summary = sim.run();
+    let m = metrics::evaluate(&scene, &sim, &summary);
+    (summary, m)
 }

@@ -103,7 +103,6 @@ fn compress(separation: &str, lateral: f64) -> Compressed {
 }
 
 #[test]
-#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn confined_and_triaxial_compression_through_sph_reach_the_hjc_surface() {
     // Uniaxial strain (laterally confined) and a triaxial path whose lateral faces move outwards at
     // 0.3 of the axial rate: two pressures for the same axial strain.
@@ -151,7 +150,6 @@ fn confined_and_triaxial_compression_through_sph_reach_the_hjc_surface() {
 }
 
 #[test]
-#[ignore = "slow tier, run by .ci/run: cargo test --release -- --include-ignored"]
 fn a_compressed_block_never_cuts_a_bond_or_deletes_a_particle() {
     // The triaxial path stretches every lateral bond by 3 % at the end, beyond the crack band's
     // failure strain at 5 mm (2.1 %), while the material across it stays in compression.
