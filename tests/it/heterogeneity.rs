@@ -2,9 +2,8 @@
 //! projections are constant where they must be, fields are reproducible per seed, and the weights
 //! channel's effect under gradient correction is measured (docs/MODEL.md §7).
 
-use heterosph::heterogeneity::{
-    self, Channel, FactorDistribution, FieldSpec, FieldType, LaminarAxis, NoiseKind, kahan_sum,
-};
+use crate::support::field_spec;
+use heterosph::heterogeneity::{self, FactorDistribution, FieldType, LaminarAxis, kahan_sum};
 use heterosph::lattice::Lattice;
 use heterosph::solver::forces::{ForceConstants, ForceInputs, ParticleForce, pair_forces};
 use heterosph::solver::kernel::{Kernel, KernelKind};
@@ -17,21 +16,6 @@ use statrs::stats_tests::NaNPolicy;
 use statrs::stats_tests::ks_test::{KSOneSampleAlternativeMethod, ks_onesample};
 
 const PAPER_LATTICE: Lattice = Lattice { origin: [0.0; 3], counts: [90, 90, 10], spacing: 0.005 };
-
-fn spec(field: FieldType, distribution: FactorDistribution, seed: u64) -> FieldSpec {
-    FieldSpec {
-        field,
-        distribution,
-        channel: Channel::Weights,
-        selected_fraction: 0.3,
-        feature_size: 0.05,
-        noise: NoiseKind::Fbm,
-        octaves: 4,
-        laminar_axis: LaminarAxis::Y,
-        grains: None,
-        seed,
-    }
-}
 
 const DISTRIBUTIONS: [FactorDistribution; 5] = [
     FactorDistribution::Uniform { amplitude: 0.2 },
@@ -49,7 +33,7 @@ fn total_mass_is_preserved_for_every_field_and_distribution() {
     let total0 = m0 * PAPER_LATTICE.len() as f64;
     for field in FIELDS {
         for distribution in DISTRIBUTIONS {
-            let f = heterogeneity::sample(&spec(field, distribution, 3), &PAPER_LATTICE);
+            let f = heterogeneity::sample(&field_spec(field, distribution, 3), &PAPER_LATTICE);
             let masses: Vec<f64> = f.factor.iter().map(|x| m0 * x).collect();
             let error = (kahan_sum(&masses) - total0).abs() / total0;
             // 1e-12 (the bound); one rounding per particle after the compensated
@@ -82,7 +66,7 @@ impl Max<f64> for Law {
 fn draws_follow_their_distribution() {
     for field in [FieldType::Random, FieldType::DepthProjection] {
         for distribution in &DISTRIBUTIONS[..4] {
-            let f = heterogeneity::sample(&spec(field, *distribution, 11), &PAPER_LATTICE);
+            let f = heterogeneity::sample(&field_spec(field, *distribution, 11), &PAPER_LATTICE);
             let (statistic, p) = ks_onesample(
                 f.draws.clone(),
                 &Law(*distribution),
@@ -96,7 +80,7 @@ fn draws_follow_their_distribution() {
         }
     }
     // Pores: an exact count, the rest untouched.
-    let f = heterogeneity::sample(&spec(FieldType::Random, DISTRIBUTIONS[4], 11), &PAPER_LATTICE);
+    let f = heterogeneity::sample(&field_spec(FieldType::Random, DISTRIBUTIONS[4], 11), &PAPER_LATTICE);
     let pores = f.draws.iter().filter(|&&x| x == 1e-3).count();
     assert_eq!(pores, 8100);
     assert_eq!(f.draws.iter().filter(|&&x| x == 1.0).count(), 81000 - 8100);
@@ -105,7 +89,7 @@ fn draws_follow_their_distribution() {
 #[test]
 fn projections_are_constant_where_they_must_be() {
     let l = PAPER_LATTICE;
-    let depth = heterogeneity::sample(&spec(FieldType::DepthProjection, DISTRIBUTIONS[0], 5), &l);
+    let depth = heterogeneity::sample(&field_spec(FieldType::DepthProjection, DISTRIBUTIONS[0], 5), &l);
     for i in 0..l.len() {
         let [x, y, z] = l.cell(i);
         // Exactly, bit for bit: one draw per column.
@@ -127,7 +111,7 @@ fn the_laminar_projection_is_extruded_along_its_axis_and_its_interfaces_cross_th
     let l = PAPER_LATTICE;
     // (axis, the in-plane lattice axis it is constant along, the one it varies along)
     for (axis, along, across) in [(LaminarAxis::Y, 1, 0), (LaminarAxis::X, 0, 1)] {
-        let mut s = spec(FieldType::LaminarProjection, DISTRIBUTIONS[0], 5);
+        let mut s = field_spec(FieldType::LaminarProjection, DISTRIBUTIONS[0], 5);
         s.laminar_axis = axis;
         let f = heterogeneity::sample(&s, &l);
         for i in 0..l.len() {
@@ -162,9 +146,9 @@ fn the_laminar_projection_is_extruded_along_its_axis_and_its_interfaces_cross_th
 #[test]
 fn a_seed_gives_the_same_field_bit_for_bit_and_another_seed_another_field() {
     for field in &FIELDS[1..] {
-        let a = heterogeneity::sample(&spec(*field, DISTRIBUTIONS[2], 21), &PAPER_LATTICE);
-        let b = heterogeneity::sample(&spec(*field, DISTRIBUTIONS[2], 21), &PAPER_LATTICE);
-        let c = heterogeneity::sample(&spec(*field, DISTRIBUTIONS[2], 22), &PAPER_LATTICE);
+        let a = heterogeneity::sample(&field_spec(*field, DISTRIBUTIONS[2], 21), &PAPER_LATTICE);
+        let b = heterogeneity::sample(&field_spec(*field, DISTRIBUTIONS[2], 21), &PAPER_LATTICE);
+        let c = heterogeneity::sample(&field_spec(*field, DISTRIBUTIONS[2], 22), &PAPER_LATTICE);
         let bits = |f: &heterogeneity::Field| f.factor.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&a), bits(&b), "{field:?}");
         assert_ne!(bits(&a), bits(&c), "{field:?}");
@@ -184,8 +168,10 @@ fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_w
     let pairs = ReferencePairs::build(&position, &NeighbourList::build(&position, kernel.support()), &kernel);
     let bonds = intact_bonds(&pairs);
     let sigma0 = Mat3([[10e6, 2e6, 0.0], [2e6, -5e6, 1e6], [0.0, 1e6, 3e6]]);
-    let field =
-        heterogeneity::sample(&spec(FieldType::Random, FactorDistribution::Uniform { amplitude: 0.3 }, 4), &lattice);
+    let field = heterogeneity::sample(
+        &field_spec(FieldType::Random, FactorDistribution::Uniform { amplitude: 0.3 }, 4),
+        &lattice,
+    );
     let mut report = Vec::new();
     for (label, random) in [("uniform V", false), ("random V (a = 0.3)", true)] {
         let volume: Vec<f64> =
@@ -237,7 +223,7 @@ fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_w
 }
 
 fn transition_layer(grading: (f64, f64), shape: heterogeneity::GrainShape, seed: u64) -> heterogeneity::Field {
-    let mut s = spec(FieldType::TransitionLayer, FactorDistribution::Uniform { amplitude: 0.3 }, seed);
+    let mut s = field_spec(FieldType::TransitionLayer, FactorDistribution::Uniform { amplitude: 0.3 }, seed);
     s.grains = Some(heterogeneity::GrainSpec {
         min_diameter: grading.0,
         max_diameter: grading.1,

@@ -2,8 +2,8 @@
 //! crack share on a field's interfaces, D4 asymmetry indices and the angular spectrum; and the coarse
 //! paper target end to end (energy balance, perforation, symmetry).
 
-use crate::support::coarse_paper_target;
-use heterosph::heterogeneity::{self, Channel, FactorDistribution, FieldSpec, FieldType, LaminarAxis, NoiseKind};
+use crate::support::{coarse_paper_target, field_spec};
+use heterosph::heterogeneity::{self, FactorDistribution, FieldType};
 use heterosph::metrics::cracks::{interface_cells, interface_share, major_cracks};
 use heterosph::metrics::{self, crack_components};
 use heterosph::scene::Lattice;
@@ -111,18 +111,7 @@ fn the_crack_share_on_a_field_interface_is_one_on_it_and_the_interface_fraction_
     // On the laminar projection, whose interfaces cross the target: a crack along the y-extruded
     // field's interfaces lies on them; a fully cracked block gives their volume fraction.
     let lattice = Lattice { origin: [0.0; 3], counts: [90, 90, 10], spacing: 0.005 };
-    let spec = FieldSpec {
-        field: FieldType::LaminarProjection,
-        distribution: FactorDistribution::Uniform { amplitude: 0.2 },
-        channel: Channel::Weights,
-        selected_fraction: 0.3,
-        feature_size: 0.05,
-        noise: NoiseKind::Fbm,
-        octaves: 4,
-        laminar_axis: LaminarAxis::Y,
-        grains: None,
-        seed: 5,
-    };
+    let spec = field_spec(FieldType::LaminarProjection, FactorDistribution::Uniform { amplitude: 0.2 }, 5);
     let field = heterogeneity::sample(&spec, &lattice);
     let interface = interface_cells(&lattice, &field.selected);
     let fraction = interface.iter().filter(|&&c| c).count() as f64 / lattice.len() as f64;

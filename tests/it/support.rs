@@ -1,5 +1,6 @@
 //! Shared test scaffolding: scenes from text, seeded random weights.
 
+use heterosph::heterogeneity::{Channel, FactorDistribution, FieldSpec, FieldType, LaminarAxis, NoiseKind};
 use heterosph::metrics;
 use heterosph::scene::Scene;
 use heterosph::solver::{RunSummary, Setup, Simulation};
@@ -135,4 +136,21 @@ pub fn coarse_paper_target(end_time_s: &str, block: &str, numerics: &str) -> (Ru
     let summary = sim.run();
     let m = metrics::evaluate(&scene, &sim, &summary);
     (summary, m)
+}
+
+/// A field of `field` and `distribution` with the paper's selection (30 %, Fbm noise of 50 mm, 4
+/// octaves) on the weights, the laminar projection extruded along y.
+pub fn field_spec(field: FieldType, distribution: FactorDistribution, seed: u64) -> FieldSpec {
+    FieldSpec {
+        field,
+        distribution,
+        channel: Channel::Weights,
+        selected_fraction: 0.3,
+        feature_size: 0.05,
+        noise: NoiseKind::Fbm,
+        octaves: 4,
+        laminar_axis: LaminarAxis::Y,
+        grains: None,
+        seed,
+    }
 }
