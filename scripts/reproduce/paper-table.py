@@ -2,51 +2,89 @@
 """Markdown tables of a campaign's statistics per field type, for docs/RESULTS.md.
 
 Usage: scripts/reproduce/paper-table.py results/paper   (after `heterosph export results/paper --format csv`)
-Prints, per metric, mean ± std, the Student-t 95 % interval, the 5/50/95 % quantiles and the
-Mann-Whitney / KS p-values against the homogeneous jobs.
+Prints, per metric, each group's n, mean ± std and Student-t 95 % interval of the mean, then against
+the null group (the homogeneous material on jittered packings): Mann-Whitney and KS p-values and the
+difference of the means with its Welch 95 % interval, and whether it lies beyond the null's noise;
+and the difference from the regular homogeneous run (one simulation, so no p-value). Then the power
+statement: the difference each group size detects against the null's spread.
 """
 import csv
+import math
 import sys
 from pathlib import Path
 
 METRICS = [
     ("residual_velocity_m_s", "residual velocity V_r (m/s)", "{:.2f}"),
-    ("asymmetry_index_1", "asymmetry index A, particle level", "{:.3g}"),
-    ("coarse_asymmetry_index_1", "asymmetry index A, smoothed over the projectile radius", "{:.3g}"),
+    ("asymmetry_index_1", "asymmetry index A, particle level", "{:.4f}"),
+    ("coarse_asymmetry_index_1", "asymmetry index A, smoothed over the projectile radius", "{:.4f}"),
     ("fourfold_fraction_1", "4-fold share of the angular damage spectrum", "{:.3f}"),
-    ("damaged_fraction_1", "damaged fraction (D >= 0.9)", "{:.4%}"),
-    ("rear_spall_area_m2", "rear spall area (mm^2)", "mm2"),
-    ("crack_count_1", "crack count", "{:.2f}"),
+    ("damaged_fraction_1", "damaged fraction (D >= 0.9)", "{:.4f}"),
+    ("major_crack_count_1", "major cracks (connected cracked sets spanning two projectile diameters)", "{:.2f}"),
+    ("major_crack_area_m2", "major crack area, cracked volume / spacing (m^2)", "{:.4f}"),
+    ("interface_share_1", "share of the crack on the field's interfaces", "{:.3f}"),
+    ("null_interface_share_1", "the null runs' share on the same interfaces", "{:.3f}"),
+    ("interface_excess_1", "interface share less the null runs' share", "{:+.3f}"),
+    ("energy_error_1", "largest energy balance error / E0", "{:.2e}"),
 ]
-FIELDS = ["homogeneous", "random", "depth_projection", "laminar_projection", "transition_layer"]
+FIELDS = ["null", "homogeneous", "random", "depth_projection", "laminar_projection", "transition_layer"]
+# Two-sided 5 % test with 80 % power, normal approximation: z_0.975 + z_0.8.
+Z_SUM = 1.959964 + 0.841621
 
 
-def fmt(value, style):
-    v = float(value)
-    if style == "mm2":
-        return f"{v * 1e6:.0f}"
-    return style.format(v)
+def value(text, style):
+    return "" if text == "" else style.format(float(text))
 
 
-def p(value):
-    return "" if value == "" else f"{float(value):.2g}"
+def p(text):
+    return "" if text == "" else f"{float(text):.2g}"
 
 
 def main(directory):
     rows = list(csv.DictReader(open(Path(directory) / "stats.csv")))
+    by = {(r["field"], r["metric"]): r for r in rows}
     for metric, title, style in METRICS:
+        if not any(m == metric for _, m in by):
+            continue
         print(f"\n**{title}**\n")
-        print("| field type | n | mean ± std | 95 % CI of the mean | 5 / 50 / 95 % | MW p | KS p |")
-        print("|---|---|---|---|---|---|---|")
+        print(
+            "| field type | n | mean ± std | 95 % CI of the mean | vs null: MW p | KS p "
+            "| difference [95 % CI] | beyond the noise | vs homogeneous |"
+        )
+        print("|---|---|---|---|---|---|---|---|---|")
         for field in FIELDS:
-            for r in rows:
-                if r["field"] != field or r["metric"] != metric:
-                    continue
-                f = lambda k: fmt(r[k], style)
-                print(
-                    f"| {field} | {r['n']} | {f('mean')} ± {f('std')} | {f('ci95_lo')} to {f('ci95_hi')} "
-                    f"| {f('p05')} / {f('p50')} / {f('p95')} | {p(r['mann_whitney_p'])} | {p(r['ks_p'])} |"
-                )
+            r = by.get((field, metric))
+            if r is None:
+                continue
+            f = lambda k: value(r[k], style)
+            ci = f"{f('ci95_lo')} to {f('ci95_hi')}" if r["ci95_lo"] not in ("", "NaN") else ""
+            std = "" if r["std"] in ("", "NaN") else f" ± {f('std')}"
+            effect = ""
+            if r["effect_vs_null"] != "":
+                effect = f"{f('effect_vs_null')} [{f('effect_vs_null_ci95_lo')}, {f('effect_vs_null_ci95_hi')}]"
+            beyond = {"true": "**yes**", "false": "no"}.get(r["beyond_null_noise"], "")
+            h = by.get(("homogeneous", metric))
+            versus = ""
+            if h is not None and field not in ("homogeneous", "null"):
+                versus = value(str(float(r["mean"]) - float(h["mean"])), style)
+            print(
+                f"| {field} | {r['n']} | {f('mean')}{std} | {ci} | {p(r['null_mann_whitney_p'])} "
+                f"| {p(r['null_ks_p'])} | {effect} | {beyond} | {versus} |"
+            )
+    print("\n**Power against the null** (two-sided 5 %, power 80 %, normal approximation): the least")
+    print("difference of the means a field group of n detects against the null group of n_0 is")
+    print("(z_0.975 + z_0.8) sqrt(s^2/n + s_0^2/n_0), taking the field's spread s equal to the null's s_0.\n")
+    print("| metric | null n_0 | null std s_0 | field n | detectable difference | in units of s_0 |")
+    print("|---|---|---|---|---|---|")
+    for metric, title, style in METRICS:
+        null = by.get(("null", metric))
+        fields = [by[(f, metric)] for f in FIELDS[2:] if (f, metric) in by]
+        if null is None or not fields or null["std"] in ("", "NaN"):
+            continue
+        n0, s0 = int(null["n"]), float(null["std"])
+        n = min(int(r["n"]) for r in fields)
+        delta = Z_SUM * s0 * math.sqrt(1 / n + 1 / n0)
+        units = Z_SUM * math.sqrt(1 / n + 1 / n0)
+        print(f"| {metric} | {n0} | {value(str(s0), style)} | {n} | {value(str(delta), style)} | {units:.2f} |")
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<Outcome> {
     let plan = crate::campaign::store::read_plan(&args.dir)?;
-    let rows = summary::rows(&args.dir, &plan);
+    let rows = summary::rows(&args.dir, &plan)?;
     for corrupt in &crate::campaign::store::status_of(&args.dir, &plan).corrupt {
         eprintln!("skipped a corrupt record: {corrupt} (`heterosph resume` runs the job again)");
     }

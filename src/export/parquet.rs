@@ -2,7 +2,7 @@
 //! (one row per group x metric) and histories.parquet (long format: one row per job and sample).
 //! The only place polars appears.
 
-use super::summary::{METRICS, Row};
+use super::summary::{Row, metric_names};
 use crate::stats::MetricStats;
 use anyhow::{Context, Result};
 use polars::prelude::{Column, DataFrame, ParquetCompression, ParquetWriter};
@@ -66,7 +66,7 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
     columns.push(text("failure", rows.iter().map(|r| r.failure.clone())));
     columns.push(text("reason", rows.iter().map(|r| r.reason.clone())));
     columns.push(numbers("wall_time_s", rows.iter().map(|r| r.wall_time_s)));
-    for (name, _) in METRICS {
+    for name in metric_names() {
         columns.push(numbers(name, rows.iter().map(|r| if r.status == "ok" { r.metrics[name] } else { f64::NAN })));
     }
     write(path, DataFrame::new_infer_height(columns)?)

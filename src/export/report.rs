@@ -150,7 +150,7 @@ fn file_stem(field: &str) -> String {
 /// Writes `dir/report/`: every picture and report.md. Returns the pictures.
 pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
     let plan = read_plan(dir)?;
-    let rows = summary::rows(dir, &plan);
+    let rows = summary::rows(dir, &plan)?;
     let groups = by_group(&rows);
     if groups.is_empty() {
         bail!(

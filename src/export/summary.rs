@@ -4,11 +4,16 @@
 //! feature).
 
 use super::csv_text::csv_text;
-use crate::campaign::Plan;
+use crate::campaign::spec::NULL_FIELD;
 use crate::campaign::store::JobStatus;
+use crate::campaign::{Job, Plan};
 use crate::metrics::Metrics;
+use crate::metrics::{CRACKED_DAMAGE, cracks};
+use crate::record::RunRecord;
+use crate::scene::Scene;
 use crate::solver::RunSummary;
 use crate::stats::{self, MetricStats, Outcome};
+use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -32,6 +37,17 @@ pub const METRICS: [(&str, MetricOf); 13] = [
     ("major_crack_area_m2", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.major_crack_area_m2)),
     ("interface_share_1", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.interface_share_1)),
 ];
+
+/// Metrics a row carries beside `METRICS`, measured against the null group of its point
+/// (`null_interface_shares`): the share of the null runs' cracks on this job's field interfaces, the
+/// share expected if the cracks ignored the field, and the job's own share less it. NaN for a job
+/// without interfaces or a point without a null group.
+pub const NULL_METRICS: [&str; 2] = ["null_interface_share_1", "interface_excess_1"];
+
+/// Every metric column of a row, in order.
+pub fn metric_names() -> impl Iterator<Item = &'static str> {
+    METRICS.iter().map(|(n, _)| *n).chain(NULL_METRICS)
+}
 
 /// One job's row.
 pub struct Row {
@@ -81,8 +97,12 @@ fn history_of(summary: Option<&RunSummary>) -> Vec<[f64; 6]> {
 }
 
 /// The rows of every job of the plan that has a committed result, in plan order.
-pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
+pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
     let mut out = Vec::new();
+    let with_null = plan.jobs.iter().any(|j| j.field == NULL_FIELD);
+    // Per point, the null runs' cracked cells; per row, its field's interface cells.
+    let mut null_cracked: BTreeMap<String, Vec<Vec<bool>>> = BTreeMap::new();
+    let mut interfaces: Vec<Option<Vec<bool>>> = Vec::new();
     for job in &plan.jobs {
         // Only a sound record of this job under this plan (`store::record`; export names the others).
         let crate::campaign::store::Record::Committed(r) = crate::campaign::store::record(dir, job, &plan.hash) else {
@@ -99,6 +119,17 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             })
             .collect();
         let ok = r.status == JobStatus::Ok;
+        let point = point_of(&job.cell);
+        let mut interface = None;
+        if let (true, true, Some(m)) = (with_null, ok, &r.metrics) {
+            if job.field == NULL_FIELD {
+                let cracked = m.damage_field.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
+                null_cracked.entry(point.clone()).or_default().push(cracked);
+            } else {
+                interface = field_interfaces(dir, job, &r)?;
+            }
+        }
+        interfaces.push(interface);
         out.push(Row {
             index: job.index,
             id: job.id.clone(),
@@ -122,7 +153,43 @@ pub fn rows(dir: &Path, plan: &Plan) -> Vec<Row> {
             history: history_of(r.summary.as_ref()),
         });
     }
-    out
+    null_interface_shares(&mut out, &interfaces, &null_cracked);
+    Ok(out)
+}
+
+/// A job's point: its cell without the field, as "key=value ..." (the statistics' groups).
+fn point_of(cell: &[(String, toml::Value)]) -> String {
+    cell.iter().filter(|(k, _)| k != "field").map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" ")
+}
+
+/// The interface cells of a job's field (`cracks::interface_cells`), None for a field without
+/// interfaces. The field is not stored: it is a pure function of the job's scene and seed.
+fn field_interfaces(dir: &Path, job: &Job, record: &RunRecord) -> Result<Option<Vec<bool>>> {
+    let path = dir.join("jobs").join(&job.id).join("result.json");
+    let file = toml::Value::Table(record.scene.clone())
+        .try_into()
+        .with_context(|| format!("{}: the job's scene does not parse", path.display()))?;
+    let scene = Scene::validate(file, &job.id).with_context(|| format!("{}: the job's scene", path.display()))?;
+    Ok(scene.field().map(|f| cracks::interface_cells(&scene.lattice, &f.selected)).filter(|i| i.iter().any(|&c| c)))
+}
+
+/// Fills `NULL_METRICS` (docs/MODEL.md §8): cracks that ignored the field would lie on its
+/// interfaces as often as the null group's cracks of the same point do.
+fn null_interface_shares(
+    rows: &mut [Row],
+    interfaces: &[Option<Vec<bool>>],
+    null_cracked: &BTreeMap<String, Vec<Vec<bool>>>,
+) {
+    for (row, interface) in rows.iter_mut().zip(interfaces) {
+        let point = point_of(&row.cell);
+        let expected = match (interface, null_cracked.get(&point)) {
+            (Some(i), Some(null)) => cracks::null_interface_share(i, null),
+            _ => f64::NAN,
+        };
+        let excess = row.metrics["interface_share_1"] - expected;
+        row.metrics.insert(NULL_METRICS[0].into(), expected);
+        row.metrics.insert(NULL_METRICS[1].into(), excess);
+    }
 }
 
 pub use crate::campaign::plan::cell_text;
@@ -139,7 +206,7 @@ pub fn summary_csv(rows: &[Row]) -> String {
         header.extend(first.sample.iter().map(|(k, _)| k.clone()));
     }
     header.extend(["status", "outcome", "failure", "reason", "wall_time_s"].map(String::from));
-    header.extend(METRICS.iter().map(|(n, _)| n.to_string()));
+    header.extend(metric_names().map(String::from));
     let mut lines = vec![header];
     for r in rows {
         let ok = r.status == "ok";
@@ -157,7 +224,7 @@ pub fn summary_csv(rows: &[Row]) -> String {
             r.reason.clone(),
             format!("{}", r.wall_time_s),
         ]);
-        cells.extend(METRICS.iter().map(|(n, _)| if ok { format!("{}", r.metrics[*n]) } else { "NaN".into() }));
+        cells.extend(metric_names().map(|n| if ok { format!("{}", r.metrics[n]) } else { "NaN".into() }));
         lines.push(cells);
     }
     csv_text(lines)
@@ -169,7 +236,7 @@ pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
     rows.iter()
         .map(|r| Outcome {
             field: r.field.clone(),
-            point: r.cell.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" "),
+            point: point_of(&r.cell),
             ok: r.status == "ok",
             run: r.simulation.clone(),
             metrics: r.metrics.clone(),

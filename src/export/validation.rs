@@ -78,7 +78,7 @@ fn speed_of(row: &Row) -> Option<f64> {
 
 fn load(dir: &Path) -> Result<Series> {
     let plan = read_plan(dir)?;
-    let rows = summary::rows(dir, &plan);
+    let rows = summary::rows(dir, &plan)?;
     let mut by_field: BTreeMap<String, BTreeMap<u64, Vec<Row>>> = BTreeMap::new();
     let (mut failed, mut undecided) = (Vec::new(), Vec::new());
     for row in rows {

@@ -162,6 +162,14 @@ pub fn interface_cells(lattice: &Lattice, selected: &[bool]) -> Vec<bool> {
         .collect()
 }
 
+/// The share of the crack that cracks ignoring the field would put on `interface`: the mean share of
+/// the null group's cracked cells on it (runs without a crack do not count; NaN without any).
+pub fn null_interface_share(interface: &[bool], null_cracked: &[Vec<bool>]) -> f64 {
+    let shares: Vec<f64> =
+        null_cracked.iter().map(|c| interface_share(c, interface)).filter(|s| s.is_finite()).collect();
+    shares.iter().sum::<f64>() / shares.len() as f64
+}
+
 /// The share of the cracked cells that lie on `interface` (NaN without a cracked cell). Cracks that
 /// ignored the field would lie on its interfaces as often as the cracks of a run without the field
 /// (the null group's, measured with the same `interface`); a fully cracked block gives the interfaces'

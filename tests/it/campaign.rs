@@ -133,7 +133,7 @@ fn a_second_submit_on_the_same_directory_is_refused_while_the_first_holds_the_lo
 fn shipped_campaigns_plan() {
     for (file, description) in [
         ("campaigns/examples/smoke.toml", "3 field x 2 replicates = 6 jobs"),
-        ("campaigns/examples/paper.toml", "5 field x 16 replicates = 80 jobs"),
+        ("campaigns/examples/paper.toml", "5 field x 10 replicates + the null group, 10 packings a point = 60 jobs"),
         ("campaigns/examples/sample-lhs.toml", "2 field x 6 lhs points x 1 replicates = 12 jobs"),
     ] {
         let p = plan::expand(&Campaign::load(&repo_path(file)).unwrap()).unwrap();

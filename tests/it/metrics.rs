@@ -4,7 +4,7 @@
 
 use crate::support::{coarse_paper_target, field_spec};
 use heterosph::heterogeneity::{self, FactorDistribution, FieldType};
-use heterosph::metrics::cracks::{interface_cells, interface_share, major_cracks};
+use heterosph::metrics::cracks::{interface_cells, interface_share, major_cracks, null_interface_share};
 use heterosph::metrics::{self, crack_components};
 use heterosph::scene::Lattice;
 use heterosph::solver::StopReason;
@@ -118,6 +118,25 @@ fn the_crack_share_on_a_field_interface_is_one_on_it_and_the_interface_fraction_
     assert!(fraction > 0.0 && fraction < 1.0, "interface fraction {fraction}");
     assert_eq!(interface_share(&vec![true; lattice.len()], &interface), fraction);
     assert_eq!(interface_share(&interface, &interface), 1.0);
+}
+
+/// Cracks that ignored the field lie on its interfaces as often as the null group's cracks do: the
+/// expectation is the null runs' mean share on the field's interfaces, and a null run without a
+/// crack has no share to count.
+#[test]
+fn the_share_expected_without_the_field_is_the_null_runs_mean_share_on_its_interfaces() {
+    let lattice = square(40, 4);
+    let selected: Vec<bool> = (0..lattice.len()).map(|i| lattice.cell(i)[0] < 20).collect();
+    let interface = interface_cells(&lattice, &selected);
+    let crack =
+        |on: &dyn Fn([usize; 3]) -> bool| -> Vec<bool> { (0..lattice.len()).map(|i| on(lattice.cell(i))).collect() };
+    // Null runs cracked along the plane (share 1), across it (2 of 40 cells) and not at all.
+    let null = [crack(&|c| c[0] == 19), crack(&|c| c[1] == 7), crack(&|_| false)];
+    assert_eq!(null_interface_share(&interface, &null), (1.0 + 2.0 / 40.0) / 2.0);
+    // Null runs cracked everywhere expect the interfaces' volume fraction; none cracked, nothing.
+    assert_eq!(null_interface_share(&interface, &[vec![true; lattice.len()]]), 2.0 / 40.0);
+    assert!(null_interface_share(&interface, &[crack(&|_| false)]).is_nan());
+    assert!(null_interface_share(&interface, &[]).is_nan(), "no null group: no expectation");
 }
 
 #[test]

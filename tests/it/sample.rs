@@ -214,7 +214,7 @@ fn summary_has_a_column_per_sampled_key_and_stats_pool_the_points() {
         std::fs::create_dir_all(&job_dir).unwrap();
         std::fs::write(job_dir.join("result.json"), serde_json::to_string(&record).unwrap()).unwrap();
     }
-    let rows = summary::rows(&dir, &plan);
+    let rows = summary::rows(&dir, &plan).unwrap();
     let csv = summary::summary_csv(&rows);
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     for column in
