@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
-# Speed against error on the paper target (issue 6): runs campaigns/validation/convergence-paper.toml (five
-# spacings from 10 to 2.5 mm, three time-step factors, both kernels) as two one-thread shards at
+# Speed against error on the paper target: runs campaigns/validation/convergence-paper.toml (four
+# spacings from 10 to 3.57 mm, four time-step factors, both kernels) as two one-thread shards at
 # once, so that each run's wall time is one core's cost, then writes the table, the Richardson
 # estimate and the picture into docs/SPEED_VS_ERROR.md. Resumable: rerun it after an interruption
-# and only the missing runs run. About 90 min on 2 cores, most of it the 2.5 mm run (648,000
-# particles, 3 GB).
+# and only the missing runs run. About 17 min on 2 cores (2026-12-23), 11 of them the 3.57 mm run.
 # Usage: scripts/reproduce/convergence.sh [--report-only]
 set -euo pipefail
 cd "$(dirname "$0")/../.."

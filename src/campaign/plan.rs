@@ -209,6 +209,10 @@ fn expand_jobs(campaign: &Campaign) -> Result<Plan, String> {
                     if scene.contains_key("heterogeneity") {
                         set_path(&mut scene, "heterogeneity.seed", toml::Value::Integer(seed as i64))?;
                     }
+                    if let Some(null) = campaign.null.filter(|n| n.fields_on_packings && !homogeneous(&scene)) {
+                        let point = canonical_json(&toml::Value::Table(point_of(&cell).into_iter().collect()))?;
+                        jitter(&mut scene, campaign.master_seed, &point, replicate, null.jitter_spacings)?;
+                    }
                     check_scene(&scene, &campaign.path)
                         .map_err(|e| format!("job with {cell_text}{point_text}, replicate {replicate}: {e}"))?;
                     jobs.push(job_of(
@@ -242,6 +246,30 @@ fn expand_jobs(campaign: &Campaign) -> Result<Plan, String> {
     Ok(Plan { campaign: campaign.name.clone(), description, hash, jobs })
 }
 
+/// A cell without its field type: the point the null group is drawn at.
+fn point_of(cell: &[(String, toml::Value)]) -> Vec<(String, toml::Value)> {
+    cell.iter().filter(|(k, _)| scene_key(k) != "heterogeneity.field").cloned().collect()
+}
+
+fn homogeneous(scene: &toml::Table) -> bool {
+    scene.get("heterogeneity").and_then(|h| h.get("field")).and_then(|f| f.as_str()).is_none_or(|f| f == "homogeneous")
+}
+
+/// Puts `scene` on the null group's packing `packing` of the point `point_text`: its jitter, and its
+/// seed drawn from the master seed and the point, which it returns.
+fn jitter(
+    scene: &mut toml::Table,
+    master_seed: u64,
+    point_text: &str,
+    packing: usize,
+    spacings: f64,
+) -> Result<u64, String> {
+    let seed = seed_of(&format!("heterosph-null-v1/{master_seed}/{point_text}/{packing}"));
+    set_path(scene, "block.jitter_spacings", toml::Value::Float(spacings))?;
+    set_path(scene, "block.jitter_seed", toml::Value::Integer(seed as i64))?;
+    Ok(seed)
+}
+
 /// The null group ([null]): at every point of the grid and zip (the cells without their field type),
 /// the homogeneous material on `packings` jittered packings, each packing's seed drawn from the
 /// master seed and the point. Their field is `NULL_FIELD`, so the statistics group them apart.
@@ -249,7 +277,7 @@ fn null_jobs(campaign: &Campaign, jobs: &[Job]) -> Result<Vec<Job>, String> {
     let Some(null) = campaign.null else { return Ok(Vec::new()) };
     let mut points: Vec<Vec<(String, toml::Value)>> = Vec::new();
     for job in jobs {
-        let point: Vec<_> = job.cell.iter().filter(|(k, _)| scene_key(k) != "heterogeneity.field").cloned().collect();
+        let point = point_of(&job.cell);
         if !points.contains(&point) {
             points.push(point);
         }
@@ -264,9 +292,7 @@ fn null_jobs(campaign: &Campaign, jobs: &[Job]) -> Result<Vec<Job>, String> {
             for (key, value) in point.iter().filter(|(k, _)| !scene_key(k).starts_with("heterogeneity.")) {
                 set_path(&mut scene, &scene_key(key), value.clone())?;
             }
-            let seed = seed_of(&format!("heterosph-null-v1/{}/{point_text}/{packing}", campaign.master_seed));
-            set_path(&mut scene, "block.jitter_spacings", toml::Value::Float(null.jitter_spacings))?;
-            set_path(&mut scene, "block.jitter_seed", toml::Value::Integer(seed as i64))?;
+            let seed = jitter(&mut scene, campaign.master_seed, &point_text, packing, null.jitter_spacings)?;
             check_scene(&scene, &campaign.path)
                 .map_err(|e| format!("null job with {point_text}, packing {packing}: {e}"))?;
             let mut job = job_of(jobs.len() + out.len(), point.clone(), None, Vec::new(), packing, seed, scene)?;

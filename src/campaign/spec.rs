@@ -44,12 +44,15 @@ pub struct CampaignFile {
 }
 
 /// The `[null]` section: `packings` jittered packings of the homogeneous material at every point of
-/// the grid, their particles moved by up to `jitter_spacings` (as `[block] jitter_spacings`).
+/// the grid, their particles moved by up to `jitter_spacings` (as `[block] jitter_spacings`); with
+/// `fields_on_packings`, replicate r of every heterogeneous field runs on the null's packing r too.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NullFile {
     pub packings: i64,
     pub jitter_spacings: f64,
+    #[serde(default)]
+    pub fields_on_packings: bool,
 }
 
 /// The null group: the homogeneous material on `packings` jittered packings at every point.
@@ -57,6 +60,10 @@ pub struct NullFile {
 pub struct Null {
     pub packings: usize,
     pub jitter_spacings: f64,
+    /// Replicate r of every heterogeneous field runs on packing r, so that a field and the null
+    /// carry the same packing noise and differ by the field alone. The homogeneous field keeps the
+    /// regular lattice: on the packings it would be the null group itself.
+    pub fields_on_packings: bool,
 }
 
 /// The field name of the null group's jobs.
@@ -355,7 +362,20 @@ fn validate_null(null: &NullFile, file: &CampaignFile) -> Result<Null, String> {
     if file.grid.keys().chain(file.zip.keys()).any(|k| k.starts_with("block.jitter")) {
         return Err("[null]: the grid or zip varies block.jitter_*, which the null group sets itself".into());
     }
-    Ok(Null { packings: null.packings as usize, jitter_spacings: null.jitter_spacings })
+    if null.fields_on_packings && file.set.keys().any(|k| k.starts_with("block.jitter")) {
+        return Err("[null] fields_on_packings = true: [set] gives block.jitter_*, which the packings set".into());
+    }
+    if null.fields_on_packings && file.replicates > null.packings {
+        return Err(format!(
+            "[null] fields_on_packings = true: replicates = {} needs as many packings, [null] packings = {}",
+            file.replicates, null.packings
+        ));
+    }
+    Ok(Null {
+        packings: null.packings as usize,
+        jitter_spacings: null.jitter_spacings,
+        fields_on_packings: null.fields_on_packings,
+    })
 }
 
 /// The value at a dotted key path, if there is one.

@@ -389,6 +389,59 @@ fn the_null_group_is_planned_run_and_compared_with_every_field() {
         let p = &r[column("null_mann_whitney_p")];
         assert_eq!(p.is_empty(), field == "homogeneous", "{field}: {r:?}");
     }
+    // The share of the null runs' cracks on a job's field interfaces: a depth projection has
+    // interfaces (its selected columns' walls), which the null's crack under the nose crosses; the
+    // random field and the homogeneous material have none.
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap_or_else(|| panic!("no column {name}"));
+    for line in summary.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let expected: f64 = cells[column("null_interface_share_1")].parse().unwrap();
+        let excess: f64 = cells[column("interface_excess_1")].parse().unwrap();
+        if cells[column("field")] == "depth_projection" {
+            assert!(expected > 0.0 && expected <= 1.0, "{line}");
+            assert!(excess.is_finite() && excess.abs() <= 1.0, "{line}");
+        } else {
+            assert!(expected.is_nan() && excess.is_nan(), "{line}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// With `fields_on_packings`, replicate r of every heterogeneous field runs on the null's packing r
+/// (the same jitter and jitter seed), so that a field and the null differ by the field alone; the
+/// homogeneous field keeps the regular lattice.
+#[test]
+fn fields_on_packings_put_each_replicate_on_the_null_packing_of_its_number() {
+    let dir = temp_dir("null-packings");
+    let path = quick_campaign(
+        &dir,
+        "null-packings",
+        "[null]\npackings = 3\njitter_spacings = 0.2\nfields_on_packings = true\n",
+    );
+    let plan = plan::expand(&Campaign::load(&path).unwrap()).unwrap();
+    let jitter = |j: &plan::Job| {
+        let block = j.scene["block"].as_table().unwrap();
+        (block.get("jitter_spacings").and_then(|v| v.as_float()), block.get("jitter_seed").and_then(|v| v.as_integer()))
+    };
+    let packing = |r: usize| {
+        let null = plan.jobs.iter().find(|j| j.field == "null" && j.replicate == r).unwrap();
+        jitter(null)
+    };
+    let (mut on_packings, mut homogeneous) = (0, 0);
+    for job in plan.jobs.iter().filter(|j| j.field != "null") {
+        if job.field == "homogeneous" {
+            assert_eq!(jitter(job), (None, None), "the homogeneous field keeps the regular lattice");
+            homogeneous += 1;
+        } else {
+            assert_eq!(jitter(job), packing(job.replicate), "{} replicate {}", job.field, job.replicate);
+            assert!(job.scene.contains_key("heterogeneity"), "the field is kept on the packing");
+            on_packings += 1;
+        }
+    }
+    assert_eq!((on_packings, homogeneous), (4, 2));
+    assert_ne!(packing(0), packing(1), "two packings, not one");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
