@@ -6,11 +6,14 @@ Prints, per metric, each group's n, mean ± std and Student-t 95 % interval of t
 the null group (the homogeneous material on jittered packings): Mann-Whitney and KS p-values and the
 difference of the means with its Welch 95 % interval, and whether it lies beyond the null's noise;
 and the difference from the regular homogeneous run (one simulation, so no p-value). Then the power
-statement: the difference each group size detects against the null's spread.
+statement: the difference each group size detects against the null's spread. With `[null]
+fields_on_packings = true` (replicate r of each field on the null's packing r), also the paired
+differences field - null per packing, from summary.csv.
 """
 import csv
 import math
 import sys
+import tomllib
 from pathlib import Path
 
 METRICS = [
@@ -85,6 +88,40 @@ def main(directory):
         delta = Z_SUM * s0 * math.sqrt(1 / n + 1 / n0)
         units = Z_SUM * math.sqrt(1 / n + 1 / n0)
         print(f"| {metric} | {n0} | {value(str(s0), style)} | {n} | {value(str(delta), style)} | {units:.2f} |")
+
+    paired(directory)
+
+
+# Student-t 97.5 % quantiles by degrees of freedom, for the paired intervals (n - 1 = 1..30).
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
+        2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
+        2.045, 2.042]
+
+
+def paired(directory):
+    rows = [r for r in csv.DictReader(open(Path(directory) / "summary.csv")) if r["status"] == "ok"]
+    null = {r["replicate"]: r for r in rows if r["field"] == "null"}
+    fields = [r for r in rows if r["field"] in FIELDS[2:]]
+    campaign = tomllib.load(open(Path(directory) / "campaign.toml", "rb"))
+    if not null or not fields or not campaign.get("null", {}).get("fields_on_packings", False):
+        return
+    print("\n**Paired against the null on the same packing** (field - null of replicate r; mean, Student-t")
+    print("95 % interval of the mean difference, and its standard deviation)\n")
+    print("| metric | field type | n | mean difference [95 % CI] | std | beyond the noise |")
+    print("|---|---|---|---|---|---|")
+    for metric, title, style in METRICS[:7]:
+        for field in FIELDS[2:]:
+            d = [float(r[metric]) - float(null[r["replicate"]][metric]) for r in fields
+                 if r["field"] == field and r["replicate"] in null]
+            d = [v for v in d if math.isfinite(v)]
+            if len(d) < 2 or len(d) > len(T975) + 1:
+                continue
+            mean = sum(d) / len(d)
+            std = math.sqrt(sum((v - mean) ** 2 for v in d) / (len(d) - 1))
+            half = T975[len(d) - 2] * std / math.sqrt(len(d))
+            beyond = "**yes**" if abs(mean) > half else "no"
+            f = lambda v: value(str(v), style)
+            print(f"| {metric} | {field} | {len(d)} | {f(mean)} [{f(mean - half)}, {f(mean + half)}] | {f(std)} | {beyond} |")
 
 
 if __name__ == "__main__":

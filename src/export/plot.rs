@@ -131,6 +131,8 @@ pub fn curve_panels(
             .light_line_style(TRANSPARENT)
             .x_desc(axes.0)
             .y_desc(axes.1)
+            // A tick label every 80 px or more, so that narrow panels' labels do not run together.
+            .x_labels((area.dim_in_pixel().0 / 80).max(2) as usize)
             .x_label_formatter(&|v| format!("{v:.0}"))
             .y_label_formatter(&|v| tick(*v, y1 - y0))
             .label_style(("sans-serif", 14))
@@ -232,13 +234,14 @@ pub fn histogram_panels(
     root.present().map_err(drawing)
 }
 
-/// Box plots, one panel per quantity, one box per group: the box spans the quartiles (type 7), the
-/// bar is the median, the whiskers reach the smallest and largest value, and every value is a dot.
+/// Box plots, one panel per quantity stacked top to bottom (so that each group's name has room), one
+/// box per group: the box spans the quartiles (type 7), the bar is the median, the whiskers reach the
+/// smallest and largest value, and every value is a dot.
 pub fn box_panels(path: &Path, size: (u32, u32), title: &str, panels: &[(&str, Vec<Group>)]) -> Result<()> {
     let root = canvas(path, size)?;
     let (top, body) = root.split_vertically(40);
     top.titled(title, ("sans-serif", 22)).map_err(drawing)?;
-    for ((y_desc, groups), area) in panels.iter().zip(body.split_evenly((1, panels.len().max(1)))) {
+    for ((y_desc, groups), area) in panels.iter().zip(body.split_evenly((panels.len().max(1), 1))) {
         let (lo, hi) = range(groups.iter().flat_map(|g| g.1.iter().copied()), 0.5);
         let pad = 0.08 * (hi - lo);
         let names: Vec<String> = groups.iter().map(|g| g.0.clone()).collect();

@@ -16,7 +16,7 @@ use std::path::Path;
 /// Picture sizes (pixels).
 pub const VELOCITY_SIZE: (u32, u32) = (1500, 520);
 pub const RESIDUAL_SIZE: (u32, u32) = (1500, 460);
-pub const BOX_SIZE: (u32, u32) = (1500, 560);
+pub const BOX_SIZE: (u32, u32) = (1500, 1140);
 pub const DAMAGE_SIZE: (u32, u32) = (1500, 1300);
 pub const MASS_FACTOR_SIZE: (u32, u32) = (1500, 480);
 
@@ -209,16 +209,16 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
         size: BOX_SIZE,
         title: "Crack asymmetry and damaged fraction per field type and grid point".into(),
         caption: "Box plots per field type and grid point: the D4 asymmetry index A of the damage field (dimensionless, 0 for a \
-                  perfectly symmetric pattern) and the damaged volume fraction (D >= 0.9 or deleted). Box: \
-                  quartiles; bar: median; whiskers: smallest and largest job; dots: the jobs."
+                  perfectly symmetric pattern) at the particle level and smoothed over the projectile's radius, \
+                  and the damaged volume fraction (D >= 0.9 or deleted). Box: quartiles; bar: median; whiskers: \
+                  smallest and largest job; dots: the jobs."
             .into(),
     };
+    let panel = |name: &str| groups.iter().map(|(f, ok)| (f.clone(), metric(ok, name))).collect::<Vec<_>>();
     let panels = [
-        (
-            "asymmetry index A (1)",
-            groups.iter().map(|(f, ok)| (f.clone(), metric(ok, "asymmetry_index_1"))).collect::<Vec<_>>(),
-        ),
-        ("damaged fraction (1)", groups.iter().map(|(f, ok)| (f.clone(), metric(ok, "damaged_fraction_1"))).collect()),
+        ("asymmetry index A (1)", panel("asymmetry_index_1")),
+        ("smoothed asymmetry index (1)", panel("coarse_asymmetry_index_1")),
+        ("damaged fraction (1)", panel("damaged_fraction_1")),
     ];
     atomic_png(&out.join(&boxes.file), |p| plot::box_panels(p, boxes.size, &boxes.title, &panels))?;
     pictures.push(boxes);

@@ -39,8 +39,8 @@ pub const METRICS: [(&str, MetricOf); 13] = [
 ];
 
 /// Metrics a row carries beside `METRICS`, measured against the null group of its point
-/// (`null_interface_shares`): the share of the null runs' cracks on this job's field interfaces, the
-/// share expected if the cracks ignored the field, and the job's own share less it. NaN for a job
+/// (`null_interface_shares`): the share of the null runs' cracks on this job's field interfaces (the
+/// share expected if the cracks ignored the field), and the job's own share less it. NaN for a job
 /// without interfaces or a point without a null group.
 pub const NULL_METRICS: [&str; 2] = ["null_interface_share_1", "interface_excess_1"];
 
