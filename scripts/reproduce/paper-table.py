@@ -8,9 +8,11 @@ difference of the means with its Welch 95 % interval, and whether it lies beyond
 and the difference from the regular homogeneous run (one simulation, so no p-value). Then the power
 statement: the difference each group size detects against the null's spread. With `[null]
 fields_on_packings = true` (replicate r of each field on the null's packing r), also the paired
-differences field - null per packing, from summary.csv.
+differences field - null per packing, from summary.csv. Last, each group's mean energy partition
+at the end time, from the jobs' result.json (each distinct simulation once).
 """
 import csv
+import json
 import math
 import sys
 import tomllib
@@ -90,6 +92,7 @@ def main(directory):
         print(f"| {metric} | {n0} | {value(str(s0), style)} | {n} | {value(str(delta), style)} | {units:.2f} |")
 
     paired(directory)
+    energy(directory)
 
 
 # Student-t 97.5 % quantiles by degrees of freedom, for the paired intervals (n - 1 = 1..30).
@@ -122,6 +125,46 @@ def paired(directory):
             beyond = "**yes**" if abs(mean) > half else "no"
             f = lambda v: value(str(v), style)
             print(f"| {metric} | {field} | {len(d)} | {f(mean)} [{f(mean - half)}, {f(mean + half)}] | {f(std)} | {beyond} |")
+
+
+# Columns of the energy table: title and the value of a result's summary.energy (J).
+ENERGY = [
+    ("lost by the rod", lambda e, p: e["initial_j"] - e["projectile_kinetic_j"]),
+    ("internal", lambda e, p: e["internal_j"]),
+    ("of it plastic", lambda e, p: p["plastic_j"]),
+    ("compaction", lambda e, p: p["compaction_j"]),
+    ("fracture", lambda e, p: p["fracture_j"]),
+    ("target kinetic", lambda e, p: e["kinetic_j"]),
+    ("contact", lambda e, p: e["contact_j"]),
+    ("of it particle damping", lambda e, p: p["particle_damping_j"]),
+    ("viscous", lambda e, p: e["viscous_j"]),
+    ("hourglass", lambda e, p: e["hourglass_j"]),
+    ("balance error", lambda e, p: e["kinetic_j"] + e["projectile_kinetic_j"] + e["internal_j"] + e["viscous_j"]
+     + e["hourglass_j"] + e["contact_j"] - e["boundary_work_j"] - e["initial_j"]),
+]
+
+
+def energy(directory):
+    groups, seen = {}, set()
+    for path in sorted(Path(directory).glob("jobs/*/result.json")):
+        r = json.load(open(path))
+        if r["status"] != "ok":
+            continue
+        e = r["summary"]["energy"]
+        # The homogeneous replicates are copies of one simulation: count it once.
+        key = (r["field"], e["projectile_kinetic_j"], e["internal_j"])
+        if key in seen:
+            continue
+        seen.add(key)
+        groups.setdefault(r["field"], []).append([f(e, e["partition"]) for _, f in ENERGY])
+    print("\n**Energy partition at the end time** (mean per run, J)\n")
+    print("| group | n | " + " | ".join(t for t, _ in ENERGY) + " |")
+    print("|---|---|" + "---|" * len(ENERGY))
+    for field in FIELDS:
+        runs = groups.get(field)
+        if runs:
+            means = [sum(c) / len(runs) for c in zip(*runs)]
+            print(f"| {field} | {len(runs)} | " + " | ".join(f"{m:.0f}" for m in means) + " |")
 
 
 if __name__ == "__main__":
