@@ -14,8 +14,8 @@ use heterosph::solver::{RunSummary, SetupError, Simulation, StopReason};
 /// The fast lattice: 10 mm, as the coarse paper-target test; the 25.4 mm projectile is 2.5 spacings across.
 const SPACING: f64 = 0.01;
 
-/// The energy gate on |ΔE| / E0 (docs/MODEL.md §6). The paper target closes to 0.36 % of E0 and its heterogeneous
-/// variants to 0.23-0.26 % (docs/RESULTS.md); hard cases may use more of the gate, since each deleted
+/// The energy gate on |ΔE| / E0 (docs/MODEL.md §6). The paper target and its heterogeneous variants close to
+/// 0.03 % of E0 at worst (docs/RESULTS.md); hard cases may use more of the gate, since each deleted
 /// particle and broken bond releases stored strain energy that the ledger does not book, and these
 /// cases delete more. A run beyond 2 % is not stable, whatever else it does.
 const ENERGY_GATE: f64 = 0.02;
