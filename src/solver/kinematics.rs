@@ -108,6 +108,10 @@ impl PairEnd {
     }
 }
 
+/// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
+pub const DET_F_MIN: f64 = 0.2;
+pub const DET_F_MAX: f64 = 2.0;
+
 /// What pass 1 hands to pass 2 and the time-step control.
 #[derive(Clone, Copy, Debug)]
 pub struct StressState {
@@ -116,6 +120,14 @@ pub struct StressState {
     pub det_f: f64,
     /// P B: the first Piola-Kirchhoff stress premultiplied by the shape inverse.
     pub pk1_corrected: Mat3,
+}
+
+/// A particle past the det F bounds, deleted in this step (`Simulation::delete_unphysical_particles`):
+/// its stress and its books keep their last admissible state, and it exerts no stress. The material
+/// law's answer to a crushed particle (1.3 TPa at det F below 0.2) would book stress work that no force
+/// ever does (docs/STABILITY.md, solver problem 6).
+pub fn destroyed(f: Mat3, det_f: f64) -> StressState {
+    StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO }
 }
 
 /// Advances one particle's stress over dt from its F and Ḟ. The internal energy grows by the stress
@@ -146,6 +158,9 @@ pub fn update_material_point(
         return StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
     };
     let det_f = f.determinant();
+    if !(DET_F_MIN..=DET_F_MAX).contains(&det_f) {
+        return destroyed(f, det_f);
+    }
     let velocity_gradient = f_rate.matmul(&f_inv);
     let rate = rotation.transpose().matmul(&velocity_gradient.symmetric_part()).matmul(&rotation);
     let old_stress = point.stress;

@@ -7,7 +7,7 @@
 //! `POLAR_ITERATIONS`) is left to the scalar function, which reports it. A change to one of the two
 //! codes must go into both; `each_lane_gets_the_bits_of_the_scalar_update` compares them.
 
-use super::{GradientSums, StressState, update_material_point};
+use super::{DET_F_MAX, DET_F_MIN, GradientSums, StressState, destroyed, update_material_point};
 use crate::solver::material::{Material, MaterialPoint};
 /// Particles in a group: as many as a tile has lanes, four f64 to an AVX2 register.
 use crate::solver::simd::LANES;
@@ -107,6 +107,10 @@ fn update(
             ));
             continue;
         }
+        if !(DET_F_MIN..=DET_F_MAX).contains(&polar.det[l]) {
+            out[l] = Some(destroyed(f.lane(l), polar.det[l]));
+            continue;
+        }
         old_stress[l] = point.stress;
         material.update(point, &rate.lane(l), p.dilation * polar.det[l], dt, p.band_width, p.strength);
         new_stress[l] = point.stress;
@@ -123,7 +127,7 @@ fn update(
     let pk1 = cauchy.matmul(&polar.inverse.transpose()).times(polar.det);
     let pk1_corrected = pk1.matmul(&shape_inverse);
     for (l, (point, input)) in points.iter_mut().zip(inputs).enumerate() {
-        if input.is_some() && polar.converged[l] {
+        if input.is_some() && polar.converged[l] && out[l].is_none() {
             point.internal_energy += power[l];
             out[l] = Some(StressState {
                 deformation_gradient: f.lane(l),

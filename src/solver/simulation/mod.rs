@@ -47,9 +47,7 @@ pub const SEPARATED_BOND_FRACTION: f64 = 0.5;
 /// the block's own stays; a particle left on a sheet or a thread of bonds goes.
 pub const DETACHED_SUPPORT_FRACTION: f64 = 0.5;
 
-/// det F bounds outside which a particle is considered destroyed (LAMMPS SMD's DETF_MIN/MAX).
-pub const DET_F_MIN: f64 = 0.2;
-pub const DET_F_MAX: f64 = 2.0;
+pub use crate::solver::kinematics::{DET_F_MAX, DET_F_MIN};
 
 /// Why a setup cannot be simulated.
 #[derive(Debug, thiserror::Error, PartialEq)]
