@@ -112,6 +112,11 @@ impl PairEnd {
 pub const DET_F_MIN: f64 = 0.2;
 pub const DET_F_MAX: f64 = 2.0;
 
+/// Whether a particle of this det F is still material: within the bounds (false for NaN).
+pub fn admissible(det_f: f64) -> bool {
+    (DET_F_MIN..=DET_F_MAX).contains(&det_f)
+}
+
 /// What pass 1 hands to pass 2 and the time-step control.
 #[derive(Clone, Copy, Debug)]
 pub struct StressState {
@@ -155,10 +160,10 @@ pub fn update_material_point(
     // is an inverted particle, reported through its det F (<= 0) so that it is deleted.
     let Some((rotation, _, f_inv)) = f.polar_decomposition_and_inverse() else {
         let det_f = if f.is_finite() { f.determinant().min(0.0) } else { f64::NAN };
-        return StressState { deformation_gradient: f, det_f, pk1_corrected: Mat3::ZERO };
+        return destroyed(f, det_f);
     };
     let det_f = f.determinant();
-    if !(DET_F_MIN..=DET_F_MAX).contains(&det_f) {
+    if !admissible(det_f) {
         return destroyed(f, det_f);
     }
     let velocity_gradient = f_rate.matmul(&f_inv);

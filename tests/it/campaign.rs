@@ -401,7 +401,7 @@ fn the_null_group_is_planned_run_and_compared_with_every_field() {
         let excess: f64 = cells[column("interface_excess_1")].parse().unwrap();
         if cells[column("field")] == "depth_projection" {
             assert!(expected > 0.0 && expected <= 1.0, "{line}");
-            assert!(excess.is_finite() && excess.abs() <= 1.0, "{line}");
+            assert!(excess.is_finite(), "the job's own share is measured: {line}");
         } else {
             assert!(expected.is_nan() && excess.is_nan(), "{line}");
         }

@@ -7,7 +7,7 @@
 //! `POLAR_ITERATIONS`) is left to the scalar function, which reports it. A change to one of the two
 //! codes must go into both; `each_lane_gets_the_bits_of_the_scalar_update` compares them.
 
-use super::{DET_F_MAX, DET_F_MIN, GradientSums, StressState, destroyed, update_material_point};
+use super::{GradientSums, StressState, admissible, destroyed, update_material_point};
 use crate::solver::material::{Material, MaterialPoint};
 /// Particles in a group: as many as a tile has lanes, four f64 to an AVX2 register.
 use crate::solver::simd::LANES;
@@ -107,7 +107,7 @@ fn update(
             ));
             continue;
         }
-        if !(DET_F_MIN..=DET_F_MAX).contains(&polar.det[l]) {
+        if !admissible(polar.det[l]) {
             out[l] = Some(destroyed(f.lane(l), polar.det[l]));
             continue;
         }
@@ -383,6 +383,8 @@ mod tests {
                 ]));
             }
             2 => f.0[0] = f.0[0].map(|v| -v),
+            // Crushed past the det F bound (det F 0.18) with a polar decomposition that converges.
+            7 => f = Mat3([[0.6, 0.05, 0.0], [0.0, 0.6, 0.0], [0.0, 0.0, 0.5]]),
             3 => f = Mat3([[1.0, 1.0, 0.0], [1.0, 1.0 + 1e-15, 0.0], [0.0, 0.0, 1.0]]),
             4 => f = Mat3::ZERO,
             5 => f.0[1][2] = f64::NAN,
@@ -424,7 +426,7 @@ mod tests {
             assert!(std::env::var("CI").is_err(), "no AVX2 on this CI machine: the AVX2 build is not compared");
             eprintln!("no AVX2 here: only the plain build is compared (CI requires AVX2)");
         }
-        let (mut yielded, mut cracked, mut failed, mut unconverged) = (0, 0, 0, 0);
+        let (mut yielded, mut cracked, mut failed, mut unconverged, mut crushed) = (0, 0, 0, 0, 0);
         for material in [&concrete, &elastic] {
             // Groups of 4, 3 and 1, one of them with an empty lane in the middle.
             for (g, group) in particles.chunks(4).enumerate() {
@@ -479,6 +481,9 @@ mod tests {
                     yielded += usize::from(points[l].plastic_strain > before.plastic_strain);
                     cracked += usize::from(points[l].tensile_damage > before.tensile_damage);
                     failed += usize::from(expected.is_some_and(|s| s.det_f.is_nan() || s.det_f <= 0.0));
+                    crushed += usize::from(
+                        expected.is_some_and(|s| s.det_f > 0.0 && s.det_f < crate::solver::kinematics::DET_F_MIN),
+                    );
                     let f = input.map(|p| p.sums.deformation_gradient(p.shape_inverse).0);
                     unconverged += usize::from(f.is_some_and(|f| {
                         f.determinant() > 0.0 && f.inverse().is_some() && f.polar_decomposition().is_none()
@@ -487,11 +492,12 @@ mod tests {
                 assert!(states[size..].iter().all(Option::is_none), "group {g}: no state past the group");
             }
         }
-        // The cases reach every branch: yield, crack, a failed decomposition and the iteration limit.
-        eprintln!("yielded {yielded}, cracked {cracked}, failed {failed}, unconverged {unconverged}");
-        assert!(
-            yielded > 10 && cracked > 10 && failed > 40 && unconverged > 5,
-            "yielded {yielded}, cracked {cracked}, failed {failed}, unconverged {unconverged}"
+        // The cases reach every branch: yield, crack, a failed decomposition, the iteration limit and
+        // a particle crushed past the det F bound.
+        let counts = format!(
+            "yielded {yielded}, cracked {cracked}, failed {failed}, unconverged {unconverged}, crushed {crushed}"
         );
+        eprintln!("{counts}");
+        assert!(yielded > 10 && cracked > 10 && failed > 40 && unconverged > 5 && crushed > 10, "{counts}");
     }
 }

@@ -2,8 +2,9 @@
 //! bond updates, the debris rules, the bonds of deleted particles, where a cut pair's contact
 //! begins, and the shape inverses of the rows that changed.
 
-use super::{DET_F_MAX, DET_F_MIN, SEPARATED_BOND_FRACTION, Simulation, contact_box};
+use super::{SEPARATED_BOND_FRACTION, Simulation, contact_box};
 use crate::solver::body::Separation;
+use crate::solver::kinematics::{DET_F_MAX, admissible};
 use crate::solver::reference::shape_matrix;
 use crate::solver::tensor::{Mat3, Vec3, dot, norm, sub, symmetric_eigen};
 use rayon::prelude::*;
@@ -14,7 +15,7 @@ impl Simulation {
     pub(super) fn delete_unphysical_particles(&mut self) -> bool {
         let mut deleted = false;
         for (i, d) in self.det_f.iter().enumerate() {
-            if self.active[i] && !(DET_F_MIN..=DET_F_MAX).contains(d) {
+            if self.active[i] && !admissible(*d) {
                 if *d > DET_F_MAX {
                     self.deletions.det_f_high += 1;
                 } else {

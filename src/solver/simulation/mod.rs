@@ -47,8 +47,6 @@ pub const SEPARATED_BOND_FRACTION: f64 = 0.5;
 /// the block's own stays; a particle left on a sheet or a thread of bonds goes.
 pub const DETACHED_SUPPORT_FRACTION: f64 = 0.5;
 
-pub use crate::solver::kinematics::{DET_F_MAX, DET_F_MIN};
-
 /// Why a setup cannot be simulated.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SetupError {
