@@ -20,8 +20,9 @@ pub enum JobStatus {
 
 /// The version this build writes and reads. 1: the campaign pool's records before the version
 /// existed (no `schema_version`, failures as free text); 2: the one record, with `build` and the
-/// typed `failure`; 3: the metrics' `cracks`, the measures of the paper's crack claims.
-pub const SCHEMA_VERSION: u64 = 3;
+/// typed `failure`; 3: the metrics' `cracks`, the measures of the paper's crack claims; 4: the
+/// summary's `comminuted`, the comminuted zone's counts.
+pub const SCHEMA_VERSION: u64 = 4;
 
 /// The code a record came from: the commit the binary was built from and whether the tree differed
 /// from it (`build.rs`); "unknown" / null outside a git checkout.
@@ -192,8 +193,13 @@ pub fn parse(text: &str) -> Result<RunRecord, String> {
         1 => {
             upgrade_from_1(&mut value)?;
             upgrade_from_2(&mut value);
+            upgrade_from_3(&mut value);
         }
-        2 => upgrade_from_2(&mut value),
+        2 => {
+            upgrade_from_2(&mut value);
+            upgrade_from_3(&mut value);
+        }
+        3 => upgrade_from_3(&mut value),
         SCHEMA_VERSION => {}
         v => {
             return Err(format!(
@@ -266,6 +272,15 @@ fn upgrade_from_2(value: &mut serde_json::Value) {
     let object = value.as_object_mut().expect("checked to be an object");
     if let Some(serde_json::Value::Object(metrics)) = object.get_mut("metrics") {
         metrics.entry("cracks").or_insert(serde_json::Value::Null);
+    }
+    object.insert("schema_version".into(), serde_json::json!(3));
+}
+
+/// Version 3 to 4: the run had no comminuted zone to count, so its counts are none (null).
+fn upgrade_from_3(value: &mut serde_json::Value) {
+    let object = value.as_object_mut().expect("checked to be an object");
+    if let Some(serde_json::Value::Object(summary)) = object.get_mut("summary") {
+        summary.entry("comminuted").or_insert(serde_json::Value::Null);
     }
     object.insert("schema_version".into(), serde_json::json!(SCHEMA_VERSION));
 }

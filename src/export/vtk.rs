@@ -55,6 +55,7 @@ pub fn particle_arrays(sim: &Simulation, nominal_mass_kg: f64) -> Vec<PointArray
         scalar("pressure_pa", stress.iter().map(|s| pressure(s) as f32).collect()),
         scalar("von_mises_stress_pa", stress.iter().map(|s| von_mises(s) as f32).collect()),
         scalar("active_1", sim.active().iter().map(|&a| if a { 1.0 } else { 0.0 }).collect()),
+        scalar("comminuted_1", sim.comminuted().iter().map(|&c| if c { 1.0 } else { 0.0 }).collect()),
     ]
 }
 

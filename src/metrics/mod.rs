@@ -248,7 +248,7 @@ fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], sim: &Sim
         rear_spall_diameter_m: diameter(rear),
         crack_count,
         largest_crack_particles,
-        deleted_particles: sim.active().iter().filter(|&&a| !a).count(),
+        deleted_particles: (0..sim.active().len()).filter(|&i| sim.is_deleted(i)).count(),
     }
 }
 

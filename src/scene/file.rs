@@ -1,7 +1,7 @@
 //! The scene file as written (TOML, unknown keys rejected, units in the key names). Only the shape
 //! of the file: `scene::Scene::try_from` validates it once.
 
-use crate::solver::{KernelKind, PairLayoutChoice, Separation, StopRule};
+use crate::solver::{Comminution, KernelKind, PairLayoutChoice, Separation, StopRule};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -162,6 +162,11 @@ pub struct NumericsFile {
     /// lattice) or "rows" (the plain scalar path, whatever the body).
     #[serde(default)]
     pub pair_layout: PairLayoutChoice,
+    /// What becomes of concrete the total-Lagrangian continuum can no longer follow:
+    /// "updated_lagrangian" (default; it flows on as crushed concrete, docs/MODEL.md §3) or "debris"
+    /// (it is deleted and acts only through particle contact: the model before, to compare against).
+    #[serde(default)]
+    pub comminution: Comminution,
 }
 
 fn default_kappa() -> f64 {

@@ -179,7 +179,7 @@ impl Scene {
             return Err(invalid(
                 "[numerics] separation",
                 numerics.separation,
-                "\"stretch\" cuts bonds at the crack band's failure strain and needs a [material.concrete] section; use \"damage\" or \"never\"",
+                "\"stretch\" cuts bonds at the crack band's failure strain and needs a [material.concrete] section; use \"never\", or add the section",
             ));
         }
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
@@ -473,5 +473,6 @@ fn validate_numerics(n: &file::NumericsFile) -> Result<Numerics, Invalid> {
         separation: n.separation,
         reference_update: n.reference_update,
         pair_layout: n.pair_layout,
+        comminution: n.comminution,
     })
 }

@@ -50,9 +50,9 @@ pub struct Numerics {
     pub kappa: f64,
     /// Correct the kernel gradient with the shape matrix K_i^-1 (default true).
     pub gradient_correction: bool,
-    /// Linear artificial-viscosity coefficient Q1 (dimensionless, default 0.5).
+    /// Linear artificial-viscosity coefficient Q1 (dimensionless; the scene's default 0.06, `scene::file`).
     pub viscosity_q1: f64,
-    /// Quadratic artificial-viscosity coefficient Q2 (dimensionless, default 1.0).
+    /// Quadratic artificial-viscosity coefficient Q2 (dimensionless; the scene's default 0).
     pub viscosity_q2: f64,
     /// Hourglass-control amplitude alpha (dimensionless, default 10, as in the LAMMPS SMD examples).
     pub hourglass_alpha: f64,
@@ -73,6 +73,21 @@ pub struct Numerics {
     /// How the pairs are laid out: "auto" (default; the vector lanes where the body is a lattice) or
     /// "rows" (the scalar path whatever the body). Same physics; the sums' order differs (`layout`).
     pub pair_layout: PairLayoutChoice,
+    /// What becomes of a particle that leaves the total-Lagrangian continuum.
+    pub comminution: Comminution,
+}
+
+/// What becomes of a particle that leaves the total-Lagrangian continuum (docs/MODEL.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Comminution {
+    /// It becomes an updated-Lagrangian particle of the comminuted zone (`solver::comminuted`): it
+    /// keeps its mass, momentum, stress and history, and flows as crushed concrete.
+    #[default]
+    UpdatedLagrangian,
+    /// It is deleted: it keeps its mass and momentum and acts only through particle contact (the
+    /// model before the comminuted zone, kept to compare against).
+    Debris,
 }
 
 /// How the bonds between particles separate (docs/MODEL.md §3).

@@ -46,7 +46,8 @@ pub struct EnergyPartition {
     pub particle_spring_j: f64,
     pub particle_damping_j: f64,
     pub particle_friction_j: f64,
-    /// Kinetic energy of the particles that have left the body (deleted: debris).
+    /// Kinetic energy of the particles that have left the total-Lagrangian body: the comminuted zone
+    /// and deleted debris.
     pub fragment_kinetic_j: f64,
 }
 

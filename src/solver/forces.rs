@@ -195,6 +195,27 @@ impl Separation {
     }
 }
 
+/// LAMMPS SMD's mu_ij = H w / (r + 0.1 H) of a pair at separation `dx` with relative velocity `dv`,
+/// support `h` and `inv_soft` = 1 / (r + 0.1 H): w = (x_ij . v_ij) / (r + 0.1 H), the pair's rate of
+/// approach (negative) or separation, limited to VISCOUS_RATE_LIMIT of c0. The total-Lagrangian pairs
+/// and the comminuted zone's (`comminuted`) both take it from here; the lanes repeat it.
+#[inline(always)]
+pub(super) fn approach_rate(c: &ForceConstants, h: f64, dx: Vec3, dv: Vec3, inv_soft: f64) -> f64 {
+    let rate_limit = VISCOUS_RATE_LIMIT * c.wave_speed;
+    let w = ((dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft).clamp(-rate_limit, rate_limit);
+    h * w * inv_soft
+}
+
+/// The artificial viscosity's pair pressure Pi_ij = -(q1 c0 + q2 |mu|) mu / rho0 on an approaching
+/// pair (mu < 0), zero on a separating one (Monaghan's form, as LAMMPS SMD codes it). The pair
+/// force is m_i m_j Pi W'(r) / (r + 0.01 H) along x_ij.
+#[inline(always)]
+pub(super) fn viscous_pressure(c: &ForceConstants, mu: f64) -> f64 {
+    // A select, not f64::min, whose choice between -0 and +0 is unspecified: the lanes do the same.
+    let approach = if mu < 0.0 { mu } else { 0.0 };
+    -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * approach.abs()) * approach / c.density
+}
+
 /// The pair force on i from j, in the LAMMPS SMD pair forms.
 /// Tied to `tiles::lane_forces` by the test `tiles::tests::the_lanes_give_the_pair_forces_of_the_scatter`.
 #[inline(always)]
@@ -229,9 +250,7 @@ pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     // material's strength, however fast the flow.
     let (vi, vj) = (input.velocity[i], input.velocity[j]);
     let dv = [vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]];
-    let rate_limit = VISCOUS_RATE_LIMIT * c.wave_speed;
-    let w = ((dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2]) * inv_soft).clamp(-rate_limit, rate_limit);
-    let mu = h * w * inv_soft;
+    let mu = approach_rate(c, h, dx, dv, inv_soft);
     // W'(R), the reference kernel slope of the pair's viscous forms.
     let slope = dw_over_r * row.r0[k];
 
@@ -241,10 +260,7 @@ pub(super) fn pair_force<const VISCOSITY: bool, const HOURGLASS: bool>(
     // antisymmetric to the bit.
     let mut viscous = [0.0; 3];
     if VISCOSITY {
-        // A select, not f64::min, whose choice between -0 and +0 is unspecified: the lanes do the same.
-        let approach = if mu < 0.0 { mu } else { 0.0 };
-        let pressure = -(c.viscosity_q1 * c.wave_speed + c.viscosity_q2 * approach.abs()) * approach / c.density;
-        let magnitude = bond * (input.mass[i] * input.mass[j]) * pressure * slope * inv_direction;
+        let magnitude = bond * (input.mass[i] * input.mass[j]) * viscous_pressure(c, mu) * slope * inv_direction;
         viscous = [magnitude * dx[0], magnitude * dx[1], magnitude * dx[2]];
     }
 

@@ -14,6 +14,7 @@
 
 pub mod body;
 pub mod collision;
+pub mod comminuted;
 pub mod energy;
 pub mod forces;
 pub mod kernel;
@@ -29,7 +30,7 @@ pub mod summary;
 pub mod tensor;
 pub mod tiles;
 
-pub use body::{Body, Constraint, Numerics, Separation, Setup, StopRule};
+pub use body::{Body, Comminution, Constraint, Numerics, Separation, Setup, StopRule};
 pub use collision::CollisionLaw;
 pub use energy::EnergyLedger;
 pub use kernel::{Kernel, KernelKind};
@@ -38,4 +39,4 @@ pub use material::concrete::{self, Concrete};
 pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};
 pub use simulation::{SetupError, Simulation};
-pub use summary::{Deletions, PhaseTimes, RunSummary, StopReason};
+pub use summary::{ComminutedZoneSummary, Conversions, Deletions, PhaseTimes, RunSummary, StopReason};

@@ -98,10 +98,15 @@ pub struct RunSummary {
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub discretisation: Discretisation,
-    /// Particles deleted (det F out of bounds, cut off, or no usable neighbourhood left); their mass stays.
+    /// Particles deleted (det F out of bounds, cut off, or no usable neighbourhood left) under
+    /// `comminution = "debris"`; their mass stays.
     pub deleted_particles: usize,
     /// The deleted particles by cause.
     pub deletions: Deletions,
+    /// The comminuted zone: the particles converted, by cause (docs/MODEL.md §3). None in a record
+    /// written before the zone existed (schema version 3).
+    #[serde(deserialize_with = "crate::nan::present")]
+    pub comminuted: Option<ComminutedZoneSummary>,
     /// Directed pairs whose bond was deleted, among the pairs of the last reference configuration.
     pub broken_bonds: usize,
     /// How often the reference configuration was updated (docs/MODEL.md §1).
@@ -149,4 +154,32 @@ pub struct Deletions {
     /// reference bonds went, under `Opening` its remaining bonds span space too weakly
     /// (DETACHED_SUPPORT_FRACTION).
     pub separated: usize,
+}
+
+/// Particles converted into the comminuted zone, by the rule that converted them (docs/MODEL.md §3;
+/// each counted under its first).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Conversions {
+    /// det F below DET_F_MIN or above DET_F_MAX.
+    pub det_f_low: usize,
+    pub det_f_high: usize,
+    /// The remaining bonds no longer span space (singular shape matrix).
+    pub degenerate: usize,
+    /// Cut off by its cut bonds (DETACHED_SUPPORT_FRACTION, or SEPARATED_BOND_FRACTION under "stretch").
+    pub separated: usize,
+    /// Crushed: HJC's damage D_c reached 1, where HJC's concrete has neither cohesion nor tensile
+    /// strength left (A (1 - D) and T (1 - D) are zero).
+    pub crushed: usize,
+}
+
+/// What the comminuted zone came to over a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ComminutedZoneSummary {
+    /// Particles converted into the comminuted zone, and by which rule.
+    pub particles: usize,
+    pub causes: Conversions,
+    /// Intact particles in the current mode at the end (those beside the zone).
+    pub border_particles: usize,
+    /// How often the zone's candidate pairs were searched.
+    pub candidate_searches: u64,
 }

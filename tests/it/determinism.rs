@@ -94,7 +94,7 @@ fn golden_hash_of_a_run_in_the_lanes() {
     assert_eq!(block_run([0.03, 0.03], 20, 2), 11871071717003887315, "re-mint only on purpose");
 }
 
-/// The paper target at 10 mm for 100 us: concrete, damage, bond breaking, particle deletion and the
+/// The paper target at 10 mm for 100 us: concrete, damage, bond breaking, the comminuted zone and the
 /// contact of loose particles, the code paths the elastic run above does not reach.
 fn impact_run(threads: usize) -> (u64, usize) {
     let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
@@ -105,15 +105,17 @@ fn impact_run(threads: usize) -> (u64, usize) {
     with_threads(Some(threads), || {
         let mut sim = Simulation::new(scene.setup()).unwrap();
         let summary = sim.run();
-        (state_hash(&sim), summary.deleted_particles)
+        let comminuted = summary.comminuted.expect("this build counts the comminuted zone");
+        assert!(summary.broken_bonds > 0, "no bond was cut: the crack faces' contact did not run");
+        (state_hash(&sim), comminuted.particles)
     })
     .unwrap()
 }
 
 #[test]
 fn a_fracturing_impact_is_identical_on_one_and_two_threads() {
-    let (one, deleted) = impact_run(1);
-    // Debris must exist, or the particle contact was not exercised.
-    assert!(deleted > 10, "only {deleted} particles deleted");
-    assert_eq!((one, deleted), impact_run(2));
+    let (one, comminuted) = impact_run(1);
+    // The comminuted zone must form, or its pairs were not exercised.
+    assert!(comminuted > 10, "only {comminuted} particles comminuted");
+    assert_eq!((one, comminuted), impact_run(2));
 }

@@ -6,8 +6,8 @@ use heterosph::run::with_threads;
 use heterosph::scene::Scene;
 use heterosph::solver::{PairLayout, RunSummary, Simulation};
 
-/// The paper target at 10 mm for 100 us (as in `determinism`): concrete, damage, cut bonds and
-/// debris, so that both passes and every book run in either layout.
+/// The paper target at 10 mm for 100 us (as in `determinism`): concrete, damage, cut bonds and the
+/// comminuted zone, so that both passes and every book run in either layout.
 fn coarse_target(pair_layout: &str) -> (RunSummary, f64, f64) {
     let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
         .unwrap()
@@ -43,8 +43,9 @@ fn auto_takes_the_lanes_on_a_lattice_and_the_rows_give_the_same_run() {
     assert_eq!(auto.stop_reason, rows.stop_reason);
     assert_eq!(auto.steps, rows.steps);
     assert_eq!(auto.reference_updates, rows.reference_updates);
-    assert_eq!((auto.deleted_particles, auto.broken_bonds), (rows.deleted_particles, rows.broken_bonds));
-    assert!(auto.deleted_particles > 10, "debris must form, or the contact of loose particles did not run");
+    assert_eq!((auto.comminuted, auto.broken_bonds), (rows.comminuted, rows.broken_bonds));
+    let comminuted = auto.comminuted.expect("this build counts the comminuted zone").particles;
+    assert!(comminuted > 10, "the comminuted zone must form, or its pairs did not run");
     let relative = |x: f64, y: f64, scale: f64| (x - y).abs() / scale;
     assert!(relative(auto_v, rows_v, rows_v.abs()) < TOLERANCE, "projectile velocity {auto_v} against {rows_v}");
     assert!(

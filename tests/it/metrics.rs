@@ -309,11 +309,13 @@ fn an_undamaged_block_reports_a_damaged_fraction_of_plus_zero() {
 
 #[test]
 fn each_separation_rule_cuts_what_it_says_and_closes_the_balance() {
-    // The coarse paper target for 60 us, the projectile crushing and cracking the plate. "opening"
-    // and "stretch" cut bonds, "never" leaves the same damage in the stress alone: no bond breaks.
-    // None fails a particle by its damage.
+    // The coarse paper target for 150 us, the projectile crushing the plate under its nose (into the
+    // comminuted zone, whose particles take their bonds with them) and cracking it beyond: by 60 us
+    // every opened bond is in the crushed zone, by 150 us the crater and the spall have cracked
+    // (288 bonds under "opening"). "opening" and "stretch" cut bonds between continuum particles,
+    // "never" leaves the same damage in the stress alone: no bond breaks.
     for separation in ["opening", "stretch", "never"] {
-        let (summary, m) = coarse_paper_target("60e-6", "", &format!("separation = \"{separation}\""));
+        let (summary, m) = coarse_paper_target("150e-6", "", &format!("separation = \"{separation}\""));
         println!(
             "{separation}: damaged {:.4}, deletions {:?}, broken bonds {}, energy error {:.2e}",
             m.damage.damaged_fraction_1, summary.deletions, summary.broken_bonds, summary.max_relative_energy_error

@@ -152,7 +152,7 @@ fn version_2_is_upgraded_with_its_crack_claims_not_measured() {
     let read = parse(&old).unwrap();
     assert_eq!(read.schema_version, record::SCHEMA_VERSION);
     assert!(read.metrics.unwrap().cracks.is_none());
-    // In version 3 the field must be there, null or not.
+    // In this version the field must be there, null or not.
     let mut missing = record_json(None);
     missing["metrics"].as_object_mut().unwrap().remove("cracks");
     let why = parse(&missing).unwrap_err();
@@ -162,9 +162,9 @@ fn version_2_is_upgraded_with_its_crack_claims_not_measured() {
 #[test]
 fn a_version_this_build_cannot_read_is_refused_with_the_version() {
     let mut newer = record_json(None);
-    newer["schema_version"] = json!(4);
+    newer["schema_version"] = json!(5);
     let why = parse(&newer).unwrap_err();
-    assert!(why.contains("schema version 4") && why.contains("versions 1 to 3"), "{why}");
+    assert!(why.contains("schema version 5") && why.contains("versions 1 to 4"), "{why}");
     // `simulate`'s version 1 had its summary at the top level and no job.
     let old_simulate = json!({"tool": "heterosph", "version": "0.1.0", "scene_name": "paper-target", "steps": 10});
     let why = parse(&old_simulate).unwrap_err();

@@ -84,13 +84,15 @@ fn stretch_cuts_exactly_the_bonds_stretched_to_the_failure_strain() {
     for step in 0..10_000 {
         sim.step().unwrap();
         stretched.record(&sim);
-        // Cut: the stretched pairs, and every bond of a particle deleted as debris.
-        let active = sim.active();
-        let of_deleted = (0..stretched.reference.len())
+        // Cut: the stretched pairs, and every bond of a particle deleted as debris; the bonds of a
+        // particle converted into the comminuted zone go with it and are not counted.
+        let (active, member) = (sim.active(), sim.comminuted());
+        let cut = (0..stretched.reference.len())
             .flat_map(|i| stretched.neighbours.of(i).iter().map(move |&j| (i, j as usize)))
-            .filter(|&(i, j)| !(stretched.pairs.contains(&(i, j)) || active[i] && active[j]))
+            .filter(|&(i, j)| !(member[i] || member[j]))
+            .filter(|&(i, j)| stretched.pairs.contains(&(i, j)) || !(active[i] && active[j]))
             .count();
-        assert_eq!(sim.broken_bonds(), stretched.len() + of_deleted, "step {step}: cut against stretched bonds");
+        assert_eq!(sim.broken_bonds(), cut, "step {step}: cut against stretched bonds");
         if first_cut.is_none() && !stretched.pairs.is_empty() {
             first_cut = Some(step);
         }

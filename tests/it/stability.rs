@@ -310,9 +310,11 @@ fn full_size_hard_scenes_validate() {
 
 /// A particle crushed past the det F bound is deleted with its last admissible stress and books: the
 /// material law's answer at det F below 0.2 (1.3 TPa on this run) would book stress work that no force
-/// does. The paper target at 10 mm with the Wendland C2 kernel crushes one such particle under the
-/// nose at 63 us; before the mend its balance was off by 13 % of E0 from that step on (docs/STABILITY.md,
-/// solver problem 6). The gate is the hard cases' (ENERGY_GATE): the same run closes to 3e-4 of E0.
+/// does. The paper target at 10 mm with the Wendland C2 kernel crushes such particles under the nose
+/// from 63 us (docs/STABILITY.md, solver problem 6; before the mend its balance was off by 13 % of E0
+/// from that step on). That happens with `comminution = "debris"`; in the comminuted zone (the
+/// default) the same particles are crushed (D_c = 1) and converted before det F reaches the bound, so
+/// that run checks only that the books still close. The gate is the hard cases' (ENERGY_GATE).
 #[test]
 fn a_particle_crushed_past_the_det_f_bound_books_no_work_it_does_not_do() {
     let text = std::fs::read_to_string(repo_path("campaigns/scenes/paper-target.toml"))
@@ -320,13 +322,25 @@ fn a_particle_crushed_past_the_det_f_bound_books_no_work_it_does_not_do() {
         .replace("spacing_m = 0.005", "spacing_m = 0.01")
         .replace("end_time_s = 300e-6", "end_time_s = 66e-6")
         .replace("[numerics]", "[numerics]\nkernel = \"wendland_c2\"");
-    let scene = Scene::parse(&text, std::path::Path::new("paper-target-wendland.toml")).unwrap();
-    let mut sim = Simulation::new(scene.setup()).unwrap();
-    let summary = sim.run();
-    assert!(summary.deletions.det_f_low > 0, "the run must crush a particle past the bound: {:?}", summary.deletions);
-    assert!(
-        summary.max_relative_energy_error < ENERGY_GATE,
-        "energy error {:.3e} of E0",
-        summary.max_relative_energy_error
-    );
+    for comminution in ["debris", "updated_lagrangian"] {
+        let text = text.replace("[numerics]", &format!("[numerics]\ncomminution = \"{comminution}\""));
+        let scene = Scene::parse(&text, std::path::Path::new("paper-target-wendland.toml")).unwrap();
+        let mut sim = Simulation::new(scene.setup()).unwrap();
+        let summary = sim.run();
+        if comminution == "debris" {
+            assert!(
+                summary.deletions.det_f_low > 0,
+                "the run must crush a particle past the bound: {:?}",
+                summary.deletions
+            );
+        } else {
+            let zone = summary.comminuted.expect("the default model forms a comminuted zone");
+            assert!(zone.particles > 0, "the nose must crush particles into the zone: {zone:?}");
+        }
+        assert!(
+            summary.max_relative_energy_error < ENERGY_GATE,
+            "{comminution}: energy error {:.3e} of E0",
+            summary.max_relative_energy_error
+        );
+    }
 }

@@ -179,6 +179,7 @@ fn simulate_frames_read_back_with_the_runs_times_and_final_damage() {
             ("pressure_pa", 1),
             ("von_mises_stress_pa", 1),
             ("active_1", 1),
+            ("comminuted_1", 1),
             ("connectivity", 1),
             ("offsets", 1),
         ] {
@@ -369,8 +370,7 @@ fn paraview_opens_the_collections() {
     let n = 45 * 45 * 5;
     let mesh = 2 + (vtk::NOSE_RINGS + 1) * vtk::PROJECTILE_SEGMENTS;
     let triangles = 2 * vtk::PROJECTILE_SEGMENTS * (vtk::NOSE_RINGS + 1);
-    let particle_arrays =
-        "active_1,damage_1,displacement_m,mass_factor_1,mass_kg,pressure_pa,velocity_m_s,von_mises_stress_pa";
+    let particle_arrays = "active_1,comminuted_1,damage_1,displacement_m,mass_factor_1,mass_kg,pressure_pa,velocity_m_s,von_mises_stress_pa";
     for (name, points, cells, arrays) in
         [("particles", n, n, particle_arrays), ("projectile", mesh, triangles, "contact_force_n,velocity_m_s")]
     {

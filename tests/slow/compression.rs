@@ -17,7 +17,7 @@ const DRIVEN_LAYERS: usize = 3;
 /// A 60 mm cube of the paper's concrete at 5 mm (rate effects off, so that the surface is HJC's
 /// quasi-static one), every particle given the velocity v = L (X - X_centre) at the start and the
 /// outer layers held to it. Returns the simulation and the interior particles.
-fn driven_cube(separation: &str, velocity_gradient: [f64; 3]) -> (Simulation, Vec<usize>) {
+fn driven_cube(separation: &str, comminution: &str, velocity_gradient: [f64; 3]) -> (Simulation, Vec<usize>) {
     let spacing = 0.005;
     let s = scene(&format!(
         "{PAPER_CONCRETE}
@@ -31,6 +31,7 @@ fn driven_cube(separation: &str, velocity_gradient: [f64; 3]) -> (Simulation, Ve
         [numerics]
         end_time_s = 1e-3
         separation = \"{separation}\"
+        comminution = \"{comminution}\"
         "
     ));
     let mut setup = s.setup();
@@ -75,9 +76,9 @@ struct Compressed {
 }
 
 /// Drives the cube to an axial strain of 10 % at 100 / s.
-fn compress(separation: &str, lateral: f64) -> Compressed {
+fn compress(separation: &str, comminution: &str, lateral: f64) -> Compressed {
     let rate = 100.0;
-    let (mut sim, interior) = driven_cube(separation, [lateral * rate, lateral * rate, -rate]);
+    let (mut sim, interior) = driven_cube(separation, comminution, [lateral * rate, lateral * rate, -rate]);
     while sim.time() < 0.1 / rate {
         sim.step().unwrap();
     }
@@ -95,7 +96,9 @@ fn compress(separation: &str, lateral: f64) -> Compressed {
         let (pressure, q) = invariants(&out.sim.cauchy_stress(i));
         let point = out.sim.material_point(i);
         out.off_surface = out.off_surface.max((q / hjc_surface(pressure, point.shear_damage) - 1.0).abs());
-        out.off_volume = out.off_volume.max((out.sim.deformation_gradient(i).determinant() / volume - 1.0).abs());
+        // J as the material takes it: det F of the bonds, or in the comminuted zone (which HJC's
+        // damage reaching 1 under compaction sends every particle into) the integrated ln J.
+        out.off_volume = out.off_volume.max((out.sim.volume_ratio(i) / volume - 1.0).abs());
         out.least_pressure = out.least_pressure.min(pressure);
         out.least_plastic_strain = out.least_plastic_strain.min(point.plastic_strain);
     }
@@ -107,15 +110,15 @@ fn confined_and_triaxial_compression_through_sph_reach_the_hjc_surface() {
     // Uniaxial strain (laterally confined) and a triaxial path whose lateral faces move outwards at
     // 0.3 of the axial rate: two pressures for the same axial strain.
     for (name, lateral) in [("confined", 0.0), ("triaxial", 0.3)] {
-        let c = compress("opening", lateral);
+        let c = compress("opening", "updated_lagrangian", lateral);
         println!(
             "{name}: least pressure {:.1} MPa, least plastic strain {:.3e}, worst |J / J_driven - 1| {:.2e}, \
-             worst |q / q_HJC - 1| {:.2e}; deleted {}, bonds cut {}",
+             worst |q / q_HJC - 1| {:.2e}; comminuted {}, bonds cut {}",
             c.least_pressure / 1e6,
             c.least_plastic_strain,
             c.off_volume,
             c.off_surface,
-            c.sim.active().iter().filter(|&&a| !a).count(),
+            c.sim.comminuted().iter().filter(|&&a| a).count(),
             c.sim.broken_bonds()
         );
         let e = c.sim.energy();
@@ -152,12 +155,19 @@ fn confined_and_triaxial_compression_through_sph_reach_the_hjc_surface() {
 #[test]
 fn a_compressed_block_never_cuts_a_bond_or_deletes_a_particle() {
     // The triaxial path stretches every lateral bond by 3 % at the end, beyond the crack band's
-    // failure strain at 5 mm (2.1 %), while the material across it stays in compression.
-    let opening = compress("opening", 0.3).sim;
+    // failure strain at 5 mm (2.1 %), while the material across it stays in compression. HJC's
+    // damage reaches 1 on the way (compaction counts towards it), which in the default model sends
+    // every particle into the comminuted zone with its bonds; the rule is tested on the bonds alone,
+    // with the zone off ("debris", which never converts crushed concrete).
+    let opening = compress("opening", "debris", 0.3).sim;
     assert_eq!(opening.broken_bonds(), 0, "opening cut bonds of compressed concrete");
     assert!(opening.active().iter().all(|&a| a), "opening deleted a particle of compressed concrete");
     // Control: the rule by stretch alone cuts them, so the path does reach the failure strain.
-    let stretch = compress("stretch", 0.3).sim;
-    println!("stretch alone: {} bonds cut", stretch.broken_bonds());
+    let stretch = compress("stretch", "debris", 0.3).sim;
+    println!(
+        "stretch alone: {} bonds cut, {} deleted",
+        stretch.broken_bonds(),
+        stretch.active().iter().filter(|&&a| !a).count()
+    );
     assert!(stretch.broken_bonds() > 0, "the control cut no bond: the path does not test the rule");
 }

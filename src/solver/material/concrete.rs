@@ -183,6 +183,19 @@ impl Concrete {
         (p_max - k * (1.0 + mu_max)) * (j0 - j) + k * (j0 / j).ln()
     }
 
+    /// The pressure of comminuted concrete (Pa): the EOS's, on its loading curve or its unloading
+    /// line, but never negative: crushed concrete takes no tension, and below the unloading line's
+    /// zero its grains part without load.
+    pub fn comminuted_pressure(&self, mu: f64, mu_max: f64) -> f64 {
+        self.pressure(mu, mu_max).max(0.0)
+    }
+
+    /// `recoverable_energy` of comminuted concrete: zero where its pressure is (the line's energy
+    /// beyond its zero is that of tension, which it does not take).
+    pub fn comminuted_recoverable_energy(&self, mu: f64, mu_max: f64) -> f64 {
+        if self.pressure(mu, mu_max) > 0.0 { self.recoverable_energy(mu, mu_max) } else { 0.0 }
+    }
+
     /// HJC's rate factor on the strength, 1 + C ln(rate / rate0), capped.
     pub fn compressive_rate_factor(&self, strain_rate: f64) -> f64 {
         if !self.rate_effects {
@@ -233,17 +246,33 @@ impl Concrete {
         sigma.deviator() * (0.5 / self.shear_modulus) + Mat3::diagonal(sigma.trace() / (9.0 * bulk))
     }
 
-    /// The elastic energy stored in a particle per unit reference volume (J/m^3): uncracked, the
-    /// deviator's J s : s / 4G and the EOS's recoverable energy (the compaction books' own measure);
-    /// cracked, J/2 sigma : eps_e with sigma the damaged stress (a crack stores the energy of its
-    /// remaining stiffness).
+    /// The elastic energy stored in a particle per unit reference volume (J/m^3): the effective
+    /// deviator's J s : s / 4G and the EOS's recoverable energy (the compaction books' own measure),
+    /// less, where it is cracked, the share D_t of its tensile part J/2 sigma+ : eps_e that the
+    /// crack has released (psi = psi- + (1 - D_t) psi+, whose release rate the fracture books;
+    /// continuous at the crack's onset, and under compression, where the crack is shut, the EOS's
+    /// energy whatever the pressure). Comminuted, the same without tension (`update_comminuted`).
     pub fn strain_energy_density(&self, point: &MaterialPoint, det_f: f64) -> f64 {
-        if point.tensile_damage == 0.0 {
-            let s = point.stress.deviator();
-            return det_f * s.contract(&s) * (0.25 / self.shear_modulus)
-                + self.recoverable_energy(point.volumetric_strain, point.max_compression);
+        let s = point.effective_stress.deviator();
+        let shear = det_f * s.contract(&s) * (0.25 / self.shear_modulus);
+        if point.comminuted {
+            return shear + self.comminuted_recoverable_energy(point.volumetric_strain, point.max_compression);
         }
-        0.5 * det_f * point.stress.contract(&self.elastic_strain(point))
+        let (mu, mu_max) = (point.volumetric_strain, point.max_compression);
+        if point.tensile_damage == 0.0 {
+            return shear + self.recoverable_energy(mu, mu_max);
+        }
+        // A cracked particle in tension holds less than the EOS's line into tension: its crack has
+        // cut the effective stress (`crack`), whose pressure on the unloading modulus is what it stores.
+        let volumetric = if self.pressure(mu, mu_max) >= 0.0 {
+            self.recoverable_energy(mu, mu_max)
+        } else {
+            let p = point.effective_stress.trace() / 3.0;
+            det_f * p * p / (2.0 * self.unloading_modulus(mu_max))
+        };
+        let stored = shear + volumetric;
+        let tensile = positive_part(&point.effective_stress);
+        stored - point.tensile_damage * 0.5 * det_f * tensile.contract(&self.elastic_strain(point))
     }
 
     /// The same concrete with f_t, f_c and G_F scaled by `factor` (the strength channel of the
@@ -337,6 +366,77 @@ impl Concrete {
         }
     }
 
+    /// Advances a comminuted particle (docs/MODEL.md §3): the concrete crushed into a granular
+    /// continuum, as LS-DYNA's eroded-to-SPH particles keep their EOS (`*CONTROL_SPH` IEROD = 3).
+    /// `rate` is the rate of deformation in the frame the stress is held in (the caller rotates it).
+    ///
+    /// - The EOS of `update`, its compaction history and unloading line, with the pressure never
+    ///   negative (`comminuted_pressure`).
+    /// - The deviator returns radially onto HJC's fractured surface, f_c min(B P*^N r, S_max), r
+    ///   the rate factor: the strength of `update` at D_c = 1, whatever damage the particle had
+    ///   reached (it is comminuted).
+    /// - No principal stress is tensile: where -p + s_1 > 0 the deviator is scaled towards the
+    ///   hydrostatic axis until s_1 = p (a tension cut-off in the deviatoric plane that keeps the
+    ///   EOS's pressure and the Lode angle). Both returns are plastic flow.
+    /// - No crack band: the particle is fractured already.
+    pub fn update_comminuted(&self, point: &mut MaterialPoint, rate: &Mat3, det_f: f64, dt: f64) {
+        let strain_rate = (2.0 / 3.0 * rate.contract(rate)).sqrt();
+        let fc = self.compressive_strength;
+        let (old_deviator, old_stress_pressure) = (point.stress.deviator(), -point.stress.trace() / 3.0);
+        point.log_volume += rate.trace() * dt;
+        let volume = point.log_volume.exp();
+        let mu = 1.0 / volume - 1.0;
+        let (old_mu, old_max) = (point.volumetric_strain, point.max_compression);
+        let old_pressure = self.comminuted_pressure(old_mu, old_max);
+        point.max_compression = point.max_compression.max(mu);
+        let pressure = self.comminuted_pressure(mu, point.max_compression);
+        let plastic_volumetric =
+            ((mu - old_mu) - (pressure - old_pressure) / self.unloading_modulus(point.max_compression)).max(0.0);
+        point.volumetric_strain = mu;
+        let trial = old_deviator + rate.deviator() * (2.0 * self.shear_modulus * dt);
+        let mut deviator = trial;
+        let q = (1.5 * trial.contract(&trial)).sqrt();
+        let yield_stress = fc * self.normalised_strength(pressure / fc, 1.0, self.compressive_rate_factor(strain_rate));
+        if q > yield_stress {
+            deviator = trial * (yield_stress / q);
+        }
+        // The tension cut-off; the Gershgorin bound spares the eigenvalues where nothing can be tensile.
+        if max_eigenvalue_bound(&deviator) > pressure {
+            let (principal, _) = symmetric_eigen(&deviator);
+            let largest = principal.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if largest > pressure {
+                deviator = deviator * (pressure / largest);
+            }
+        }
+        let plastic_deviator = (trial - deviator) * (0.5 / self.shear_modulus);
+        // The equivalent plastic strain of the returns, sqrt(2/3) |de_p| ((q - sigma_y) / 3G for the
+        // radial return alone, as in `update`).
+        let plastic_shear = (2.0 / 3.0 * plastic_deviator.contract(&plastic_deviator)).sqrt();
+        point.plastic_strain += plastic_shear;
+        if plastic_shear + plastic_volumetric > 0.0 {
+            let t_star = self.tensile_strength / fc;
+            let strain_to_fracture = (self.d1 * (pressure / fc + t_star).max(0.0).powf(self.d2)).max(self.ef_min);
+            point.shear_damage =
+                (point.shear_damage + (plastic_shear + plastic_volumetric) / strain_to_fracture).min(1.0);
+        }
+        point.stress = deviator - Mat3::diagonal(pressure);
+        point.effective_stress = point.stress;
+        // The books, per initial volume, as what the step's stress power (J sigma_mid : d dt, J at
+        // the step's start, as the caller books it) does beyond the change of the elastic energy the
+        // particle stores (`strain_energy_density`): the deviator's plastic work, the volume's
+        // compaction. Where the surface collapses with the pressure (crushed concrete has no
+        // cohesion), a step returns the whole stored deviator, which the end-of-step stress of
+        // `update`'s book would miss.
+        let (j0, j1) = (det_f, volume);
+        let shear_power = j0 * 0.5 * (old_deviator + deviator).contract(&rate.deviator()) * dt;
+        let stored = |j: f64, s: &Mat3| j * s.contract(s) * (0.25 / self.shear_modulus);
+        point.plastic_work += shear_power - (stored(j1, &deviator) - stored(j0, &old_deviator));
+        let volume_power = -j0 * 0.5 * (old_stress_pressure + pressure) * rate.trace() * dt;
+        let recovered = self.comminuted_recoverable_energy(mu, point.max_compression)
+            - self.comminuted_recoverable_energy(old_mu, old_max);
+        point.compaction_work += volume_power - recovered;
+    }
+
     /// (d) of `update`: the crack band's damage from the effective stress just found, and the
     /// nominal stress.
     fn crack(&self, point: &mut MaterialPoint, strain_rate: f64, det_f: f64, band_width: f64) {
@@ -370,8 +470,14 @@ impl Concrete {
             // An open crack: the band carries at most 1 % of f_t, and its effective stress keeps no
             // tension either. Otherwise the opening would load it elastically without bound, and
             // the compressive directions of a tension-dominated effective state escape HJC's
-            // surface, which yields only under a compressive effective pressure.
-            point.effective_stress = point.effective_stress - positive_part(&point.effective_stress);
+            // surface, which yields only under a compressive effective pressure. What the cut
+            // releases of the stored energy is the crack's: booked as fracture.
+            let tensile = positive_part(&point.effective_stress);
+            if tensile != Mat3::ZERO {
+                let before = self.strain_energy_density(point, det_f);
+                point.effective_stress = point.effective_stress - tensile;
+                point.fracture_work += before - self.strain_energy_density(point, det_f);
+            }
             point.stress = point.effective_stress;
             return;
         }

@@ -53,6 +53,17 @@ impl Material {
         }
     }
 
+    /// Advances a comminuted particle's stress over dt (`Concrete::update_comminuted`; the linear
+    /// law is its own comminuted law, for verification). `rate` is the rate of deformation in the
+    /// frame the stress is held in; the objective rotation is the caller's (`comminuted::kinematics`).
+    pub fn update_comminuted(&self, point: &mut MaterialPoint, rate: &Mat3, det_f: f64, dt: f64, strength: f64) {
+        match self {
+            Material::LinearElastic(_) => self.update(point, rate, det_f, dt, f64::INFINITY, strength),
+            Material::Concrete(c) if strength == 1.0 => c.update_comminuted(point, rate, det_f, dt),
+            Material::Concrete(c) => c.scaled(strength).update_comminuted(point, rate, det_f, dt),
+        }
+    }
+
     /// Advances one particle's stress over dt; `rate` is the unrotated rate of deformation,
     /// `band_width` the crack-band width (m), `strength` the particle's strength factor.
     pub fn update(&self, point: &mut MaterialPoint, rate: &Mat3, det_f: f64, dt: f64, band_width: f64, strength: f64) {
@@ -60,6 +71,8 @@ impl Material {
             Material::LinearElastic(e) => {
                 point.stress = e.update_stress(&point.stress, rate, dt);
                 point.effective_stress = point.stress;
+                // The linear law needs no J; a comminuted particle's volume does (`comminuted`).
+                point.log_volume += rate.trace() * dt;
             }
             Material::Concrete(c) if strength == 1.0 => c.update(point, rate, det_f, dt, band_width),
             Material::Concrete(c) => c.scaled(strength).update(point, rate, det_f, dt, band_width),
@@ -145,6 +158,10 @@ pub struct MaterialPoint {
     pub plastic_work: f64,
     pub compaction_work: f64,
     pub fracture_work: f64,
+    /// Comminuted: the particle has left the total-Lagrangian continuum and flows as an
+    /// updated-Lagrangian one (`solver::comminuted`), on HJC's fractured surface and without
+    /// tension; its stress is held in the current frame, not the unrotated one.
+    pub comminuted: bool,
 }
 
 impl MaterialPoint {

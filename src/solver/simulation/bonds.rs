@@ -4,29 +4,43 @@
 
 use super::{SEPARATED_BOND_FRACTION, Simulation, contact_box};
 use crate::solver::body::Separation;
+use crate::solver::comminuted::Cause;
 use crate::solver::kinematics::{DET_F_MAX, admissible};
+use crate::solver::material::Material;
 use crate::solver::reference::shape_matrix;
 use crate::solver::tensor::{Mat3, Vec3, dot, norm, sub, symmetric_eigen};
 use rayon::prelude::*;
 
 impl Simulation {
-    /// Deletes the particles whose det F left [DET_F_MIN, DET_F_MAX] (LAMMPS SMD's rule): they keep
-    /// their mass and momentum and fly free; their bonds go in the next bond update. True if any was.
-    pub(super) fn delete_unphysical_particles(&mut self) -> bool {
-        let mut deleted = false;
-        for (i, d) in self.det_f.iter().enumerate() {
-            if self.active[i] && !admissible(*d) {
-                if *d > DET_F_MAX {
-                    self.deletions.det_f_high += 1;
-                } else {
-                    self.deletions.det_f_low += 1;
-                }
-                self.active[i] = false;
-                self.pk1_corrected[i] = Mat3::ZERO;
-                deleted = true;
+    /// Takes the particles whose det F left [DET_F_MIN, DET_F_MAX] (LAMMPS SMD's bounds) out of the
+    /// continuum (`leave_continuum`): comminuted, or deleted to fly free under "debris"; their bonds
+    /// go in the next bond update. True if any was.
+    pub(super) fn remove_unphysical_particles(&mut self) -> bool {
+        let mut removed = false;
+        for i in 0..self.det_f.len() {
+            let d = self.det_f[i];
+            if self.active[i] && !admissible(d) {
+                self.leave_continuum(i, if d > DET_F_MAX { Cause::DetFHigh } else { Cause::DetFLow });
+                removed = true;
             }
         }
-        deleted
+        removed
+    }
+
+    /// With the comminuted zone, converts the concrete that pass 1 has crushed: HJC's damage D_c at
+    /// 1, where HJC's own concrete keeps neither cohesion nor tensile strength (A (1 - D), T (1 - D);
+    /// Holmquist, Johnson & Cook 1993), which is comminuted concrete's law (`update_comminuted`). True
+    /// if any was.
+    pub(super) fn comminute_crushed_particles(&mut self) -> bool {
+        if !(self.comminuted.enabled && matches!(self.material, Material::Concrete(_))) {
+            return false;
+        }
+        let crushed: Vec<usize> =
+            (0..self.active.len()).filter(|&i| self.active[i] && self.material_point[i].shear_damage >= 1.0).collect();
+        for &i in &crushed {
+            self.leave_continuum(i, Cause::Crushed);
+        }
+        !crushed.is_empty()
     }
 
     /// The bond update of the scene's separation rule; the shape inverses of rows that changed are
@@ -156,25 +170,23 @@ impl Simulation {
         self.record_cut_distances(cut_pairs);
         // A deleted particle's bonds go too, which may leave a neighbour below the fraction in turn.
         loop {
-            let mut separated = false;
-            for (i, row) in self.bonds.iter().enumerate() {
-                if self.row_changed[i] && self.active[i] {
-                    let detached = if opening {
+            let detached: Vec<usize> = (0..self.bonds.len())
+                .filter(|&i| self.row_changed[i] && self.active[i])
+                .filter(|&i| {
+                    let row = &self.bonds[i];
+                    if opening {
                         smallest_support(&shape_matrix(self.pairs.of(i), row, &self.volume)) < self.support_floor
                     } else {
                         let intact = row.iter().filter(|&&s| s > 0.0).count();
                         (intact as f64) < SEPARATED_BOND_FRACTION * row.len() as f64
-                    };
-                    if detached {
-                        self.deletions.separated += 1;
-                        self.active[i] = false;
-                        self.pk1_corrected[i] = Mat3::ZERO;
-                        separated = true;
                     }
-                }
-            }
-            if !separated {
+                })
+                .collect();
+            if detached.is_empty() {
                 break;
+            }
+            for i in detached {
+                self.leave_continuum(i, Cause::Separated);
             }
             self.cut_bonds_of_deleted();
         }
@@ -253,10 +265,8 @@ impl Simulation {
             let mut degenerate = false;
             for i in 0..self.active.len() {
                 if self.row_changed[i] {
-                    self.deletions.degenerate += 1;
                     self.loose[i] = true;
-                    self.active[i] = false;
-                    self.pk1_corrected[i] = Mat3::ZERO;
+                    self.leave_continuum(i, Cause::Degenerate);
                     degenerate = true;
                 }
             }

@@ -7,6 +7,7 @@
 //! `readout` gives the energy ledger (§6), momentum and history samples, and `run` is the time loop.
 
 mod bonds;
+mod comminution;
 mod readout;
 mod reference_update;
 mod run;
@@ -17,6 +18,7 @@ pub use run::SETTLING_SAMPLES;
 
 use super::body::{Constraint, Numerics};
 use super::collision::{CollisionLaw, Collisions};
+use super::comminuted::ComminutedZone;
 use super::forces::{ForceConstants, ParticleForce};
 use super::kernel::Kernel;
 use super::layout::PairLayout;
@@ -131,8 +133,11 @@ pub struct Simulation {
     pair_layout_why: String,
     /// Per particle: its bond row changed since the lanes last read it.
     stale_bond_rows: Vec<bool>,
-    /// False once a particle is deleted: it keeps its mass and flies free of its neighbours.
+    /// False once a particle has left the total-Lagrangian continuum: comminuted (`comminuted`), or
+    /// deleted under `comminution = "debris"` (it keeps its mass and flies free of its neighbours).
     active: Vec<bool>,
+    /// The comminuted zone: the updated-Lagrangian particles and the intact ones beside them.
+    comminuted: ComminutedZone,
     /// Scratch per particle: its bond row changed (then: its rebuilt shape matrix is singular).
     row_changed: Vec<bool>,
     /// Particle-particle contact, if the scene has it, and its pair search.
@@ -230,24 +235,59 @@ impl Simulation {
 
     /// Cauchy stress of particle i in the current frame (Pa, tension positive).
     pub fn cauchy_stress(&self, i: usize) -> Mat3 {
+        // The current mode holds it in the current frame already.
+        if self.comminuted.is_current(i) || self.comminuted.is_member(i) {
+            return self.material_point[i].stress;
+        }
         let (rotation, _) =
             self.deformation_gradient[i].polar_decomposition().unwrap_or((Mat3::IDENTITY, Mat3::IDENTITY));
         rotation.matmul(&self.material_point[i].stress).matmul(&rotation.transpose())
     }
 
-    /// Damage D in [0, 1] of every particle; a deleted particle counts as fully damaged.
+    /// Damage D in [0, 1] of every particle; a comminuted or deleted particle counts as fully damaged.
     pub fn damage(&self) -> impl Iterator<Item = f64> + '_ {
         self.material_point.iter().zip(&self.active).map(|(p, &a)| if a { p.damage() } else { 1.0 })
     }
 
-    /// Whether each particle is still part of the body (not deleted).
+    /// Whether each particle is still in the total-Lagrangian continuum (neither comminuted nor
+    /// deleted).
     pub fn active(&self) -> &[bool] {
         &self.active
     }
 
-    /// Directed pairs whose bond is deleted.
+    /// Whether each particle is comminuted (an updated-Lagrangian particle of the crushed zone).
+    pub fn comminuted(&self) -> &[bool] {
+        self.comminuted.members()
+    }
+
+    /// Whether particle i has been deleted: out of the continuum and not comminuted.
+    pub fn is_deleted(&self, i: usize) -> bool {
+        !self.active[i] && !self.comminuted.is_member(i)
+    }
+
+    /// Converts particle i into a comminuted particle, as the separation rules do where the
+    /// continuum can no longer follow it (docs/MODEL.md §3); for verification. Its bonds go in the
+    /// next step's bond update. Nothing happens to a particle already out of the continuum, or
+    /// under `comminution = "debris"` beyond its deletion.
+    pub fn comminute(&mut self, i: usize) {
+        if self.active[i] {
+            self.leave_continuum(i, crate::solver::comminuted::Cause::Separated);
+        }
+    }
+
+    /// Directed pairs whose bond is cut, by the separation rule or with a deleted particle. The
+    /// bonds of a particle converted into the comminuted zone go with it and are not counted: the
+    /// zone is a continuum, not a crack, so `separation = "never"` reports none while the nose still
+    /// crushes particles into it.
     pub fn broken_bonds(&self) -> usize {
-        self.bonds.iter().flatten().filter(|&&s| s == 0.0).count()
+        let member = self.comminuted();
+        (0..self.bonds.len())
+            .filter(|&i| !member[i])
+            .map(|i| {
+                let partners = self.pairs.of(i).partner;
+                self.bonds[i].iter().zip(partners).filter(|&(&s, &j)| s == 0.0 && !member[j as usize]).count()
+            })
+            .sum()
     }
 
     /// The material state of particle i.

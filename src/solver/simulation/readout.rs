@@ -32,9 +32,9 @@ impl Simulation {
         let mut p = EnergyPartition::default();
         for (i, point) in self.material_point.iter().enumerate() {
             // The books are per initial volume (`kinematics::update_material_point`).
-            let (volume, det_f) = (self.initial_volume[i], self.dilation[i] * self.det_f[i]);
+            let volume = self.initial_volume[i];
             // A deleted particle keeps the strain energy it had (its internal energy stays booked).
-            p.strain_j += volume * self.material.strain_energy_density(point, det_f, self.strength_factor[i]);
+            p.strain_j += volume * self.stored_energy_density(i);
             if !self.active[i] {
                 let v = self.velocity[i];
                 p.fragment_kinetic_j += 0.5 * self.mass[i] * dot(v, v);
@@ -98,13 +98,22 @@ impl Simulation {
         self.projectile.map_or(0.0, |p| 0.5 * p.body.mass * dot(p.body.velocity, p.body.velocity))
     }
 
-    /// The fastest particle still in the body (m/s); deleted particles fly free and do not limit dt.
+    /// The fastest particle still in the body (m/s): intact, or comminuted with partners; deleted
+    /// particles and comminuted ones without partners fly free and do not limit dt.
     pub(super) fn max_speed(&self) -> f64 {
-        (&self.velocity, &self.active)
+        let zone = &self.comminuted;
+        let intact = (&self.velocity, &self.active)
             .into_par_iter()
             .map(|(v, &a)| if a { dot(*v, *v) } else { 0.0 })
-            .reduce(|| 0.0, f64::max)
-            .sqrt()
+            .reduce(|| 0.0, f64::max);
+        let v = &self.velocity;
+        let comminuted = zone
+            .current()
+            .par_iter()
+            .enumerate()
+            .map(|(k, &i)| if zone.partners(k) > 0 { dot(v[i as usize], v[i as usize]) } else { 0.0 })
+            .reduce(|| 0.0, f64::max);
+        intact.max(comminuted).sqrt()
     }
 
     pub fn sample(&self) -> HistorySample {

@@ -45,14 +45,15 @@ impl Simulation {
     /// deleted as in a bond update.
     pub(super) fn update_reference(&mut self) {
         let n = self.position.len();
-        let (active, f, det_f) = (&self.active, &self.deformation_gradient, &self.det_f);
+        let (active, f, det_f, zone) = (&self.active, &self.deformation_gradient, &self.det_f, &self.comminuted);
         (&mut self.material_point, &mut self.dilation, &mut self.volume).into_par_iter().enumerate().for_each(
             |(i, (point, dilation, volume))| {
                 if !active[i] {
                     return;
                 }
-                // An active particle's F has a polar decomposition (pass 1 deletes the others).
-                if let Some((rotation, _)) = f[i].polar_decomposition() {
+                // An active particle's F has a polar decomposition (pass 1 removes the others); a
+                // border particle's stress is in the current frame already.
+                if let Some((rotation, _)) = f[i].polar_decomposition().filter(|_| !zone.is_current(i)) {
                     let turn = |m: &Mat3| rotation.matmul(m).matmul(&rotation.transpose());
                     point.stress = turn(&point.stress);
                     point.effective_stress = turn(&point.effective_stress);
@@ -113,6 +114,8 @@ impl Simulation {
         }
         self.row_changed.clone_from(&self.active);
         self.rebuild_shape_inverses();
+        // The border particles' partners are new.
+        self.comminuted.invalidate();
         self.reference_updates += 1;
     }
 }

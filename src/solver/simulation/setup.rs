@@ -5,8 +5,9 @@
 use super::bonds::smallest_support;
 use super::reference_update::hourglass_wave_speeds;
 use super::{ContactWork, DETACHED_SUPPORT_FRACTION, ProjectileState, SPEED_BOUND_FACTOR, SetupError, Simulation};
-use crate::solver::body::{Separation, Setup};
+use crate::solver::body::{Comminution, Separation, Setup};
 use crate::solver::collision::Collisions;
+use crate::solver::comminuted::ComminutedZone;
 use crate::solver::forces::{ForceConstants, ParticleForce};
 use crate::solver::kernel::Kernel;
 use crate::solver::layout;
@@ -133,6 +134,13 @@ impl Simulation {
             cut_distance: BTreeMap::new(),
             bonds,
             active: vec![true; n],
+            comminuted: ComminutedZone::new(
+                n,
+                numerics.comminution == Comminution::UpdatedLagrangian,
+                numerics.kernel,
+                kernel.h,
+                numerics.gradient_correction,
+            ),
             row_changed: vec![false; n],
             collision,
             collisions: Collisions::default(),

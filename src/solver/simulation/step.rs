@@ -4,9 +4,10 @@
 //! that viscosity, hourglass control and contact take.
 
 use super::{Simulation, contact_box};
+use crate::solver::comminuted::ZoneInputs;
 use crate::solver::forces::{ForceInputs, ParticleForce, pair_forces};
-use crate::solver::kinematics::gradient_sums;
 use crate::solver::kinematics::lanes::{PointInputs, update_material_points};
+use crate::solver::kinematics::{admissible, gradient_sums};
 use crate::solver::simd::LANES;
 use crate::solver::tensor::{Mat3, Vec3, dot, scale, sub};
 use rayon::prelude::*;
@@ -24,16 +25,36 @@ impl Simulation {
         let (material, points, det_f, active, hourglass) =
             (&self.material, &self.material_point, &self.det_f, &self.active, &self.hourglass_speed);
         let (strength, dilation) = (&self.strength_factor, &self.dilation);
+        let zone = &self.comminuted;
         let fastest_wave = (0..points.len())
             .into_par_iter()
             .map(|i| {
-                if !active[i] {
+                if !active[i] || zone.is_current(i) {
                     return 0.0;
                 }
                 let c = material.wave_speed_of(&points[i], dilation[i] * det_f[i], strength[i]);
                 (c * c + hourglass[i] * hourglass[i]).sqrt()
             })
             .reduce(|| 0.0, f64::max);
+        // The current mode's particles: the same wave speed at their J, over their current support
+        // (a compacted particle's is shorter), taken as a faster wave over the support H; a
+        // comminuted particle has no hourglass springs, and one without partners nothing to resolve.
+        let support = self.constants.support;
+        let fastest_wave = zone
+            .current()
+            .par_iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                let i = i as usize;
+                if zone.partners(k) == 0 {
+                    return 0.0;
+                }
+                let c = material.wave_speed_of(&points[i], points[i].log_volume.exp(), strength[i]);
+                let hg = if points[i].comminuted { 0.0 } else { hourglass[i] };
+                (c * c + hg * hg).sqrt() * support / (2.0 * zone.smoothing(k))
+            })
+            .reduce(|| 0.0, f64::max)
+            .max(fastest_wave);
         let mut max_speed = self.max_speed();
         // Particle contact limits the step once loose particles exist (those of the last step: a bond
         // that breaks in this step's update is seen by the next step's, as the CFL sees last step's F).
@@ -107,6 +128,7 @@ impl Simulation {
             self.update_reference();
         }
         self.update_bonds();
+        self.refresh_current_mode(false);
         let bonded = Instant::now();
         self.compute_stress(dt);
         let stressed = Instant::now();
@@ -127,12 +149,15 @@ impl Simulation {
                 self.speed_bound
             ));
         }
-        // A particle deleted here leaves at once: its bonds go before the forces, whose pairs would
-        // otherwise still see its out-of-bounds F in the hourglass and viscous terms. Only its bonds:
-        // re-weighting the others by this step's damage would bring back the lag mended above.
-        if self.delete_unphysical_particles() {
+        // A particle removed here leaves the continuum at once: its bonds go before the forces, whose
+        // pairs would otherwise still see its out-of-bounds F in the hourglass and viscous terms, and
+        // a comminuted one takes its place in the current mode's pairs. Only its bonds: re-weighting
+        // the others by this step's damage would bring back the lag mended above.
+        let removed = self.remove_unphysical_particles();
+        if self.comminute_crushed_particles() | removed {
             let detaching = Instant::now();
             self.detach_deleted();
+            self.reassemble_current_mode();
             self.phase_times.bonds_s += detaching.elapsed().as_secs_f64();
         }
         self.compute_forces(dt);
@@ -193,7 +218,7 @@ impl Simulation {
             tiles.sum_gradients(bonds, &mut self.stale_bond_rows, x, v_half);
         }
         let lanes = self.tiles.as_ref();
-        let (strength, dilation) = (&self.strength_factor, &self.dilation);
+        let (strength, dilation, zone) = (&self.strength_factor, &self.dilation, &self.comminuted);
         // Groups of LANES particles in index order, so the groups, and each particle's bits, do not
         // depend on the thread count.
         (
@@ -211,7 +236,8 @@ impl Simulation {
                 let mut inputs = [None; LANES];
                 for (l, input) in inputs.iter_mut().enumerate().take(points.len()) {
                     let i = first + l;
-                    if !active[i] {
+                    // The current mode's particles are advanced by `update_current_mode`.
+                    if !active[i] || zone.is_current(i) {
                         continue;
                     }
                     let sums = match lanes {
@@ -230,14 +256,18 @@ impl Simulation {
                 let states = update_material_points(material, points, &inputs[..points.len()], dt);
                 for (l, state) in states.into_iter().take(points.len()).enumerate() {
                     (f_out[l], det_out[l], pk1_out[l]) = match state {
-                        Some(s) => (s.deformation_gradient, s.det_f, s.pk1_corrected),
-                        // An inactive particle keeps its F.
+                        Some(s) if admissible(s.det_f) => (s.deformation_gradient, s.det_f, s.pk1_corrected),
+                        // A particle past the bounds keeps its last admissible F, whose rotation turns
+                        // its stress into the current frame if it is comminuted.
+                        Some(s) => (f_out[l], s.det_f, s.pk1_corrected),
+                        // A particle out of the continuum, or in the current mode, keeps its F here.
                         None => (f_out[l], 1.0, Mat3::ZERO),
                     };
                     // What the hourglass control of pass 2 reads of the new state.
                     (undamaged_out[l], plastic_out[l]) = (1.0 - points[l].damage(), points[l].plastic_strain);
                 }
             });
+        self.update_current_mode(dt);
     }
 
     /// Pass 2: pair forces, contact, and the energy that viscosity, hourglass control and contact
@@ -262,6 +292,8 @@ impl Simulation {
             }
             None => pair_forces(&self.pairs, &self.bonds, &input, &mut self.new_force),
         }
+        let zone_input = ZoneInputs { constants: self.constants, mass: &self.mass, velocity: &self.velocity_estimate };
+        self.comminuted.add_forces(&zone_input, &mut self.new_force);
         let paired = Instant::now();
         self.phase_times.pair_forces_s += (paired - started).as_secs_f64();
         self.collide();
@@ -317,11 +349,17 @@ impl Simulation {
         let Some(law) = &self.collision else {
             return;
         };
+        // A comminuted particle touches through the current mode's SPH forces, not through contact.
+        let member = self.comminuted.members();
+        for (loose, &m) in self.loose.iter_mut().zip(member) {
+            *loose &= !m;
+        }
         let active = &self.active;
         self.any_loose = self.loose.iter().any(|&l| l);
         let (pairs, bonds) = (&self.pairs, &self.bonds);
-        let bonded =
-            |a: usize, b: usize| active[a] && active[b] && pairs.of(a).find(b).is_some_and(|k| bonds[a][k] > 0.0);
+        let bonded = |a: usize, b: usize| {
+            member[a] || member[b] || active[a] && active[b] && pairs.of(a).find(b).is_some_and(|k| bonds[a][k] > 0.0)
+        };
         self.collisions.find(law, &self.position, &self.loose, bonded);
         // The touch distance of a pair comes from where it started, whatever the reference now is: a
         // reference update must not move where contact begins (a compressed pair would lose its
