@@ -1,6 +1,7 @@
-//! The comminuted zone (docs/MODEL.md §3): concrete that the total-Lagrangian continuum can no longer
-//! follow (its bonds no longer span space, its shape matrix is singular, or det F has left its
-//! bounds) is converted into an updated-Lagrangian SPH particle, as LS-DYNA turns failing solids
+//! The comminuted zone (docs/MODEL.md §3): concrete that HJC's damage has crushed (D_c = 1), or that
+//! the total-Lagrangian continuum can no longer follow (its bonds no longer span space, its shape
+//! matrix is singular, or det F has left its bounds), is converted into an updated-Lagrangian SPH
+//! particle, as LS-DYNA turns failing solids
 //! into SPH particles (`*DEFINE_ADAPTIVE_SOLID_TO_SPH`) and Radioss and Impetus erode to SPH, "so
 //! that mass and confinement are preserved". It keeps its mass, momentum, stress, J, compaction,
 //! damage and books, and goes on as crushed concrete (`Concrete::update_comminuted`).
