@@ -11,6 +11,13 @@ use crate::scene::Scene;
 const BYTES_PER_PARTICLE: f64 = 1914.0;
 const BYTES_PER_PAIR: f64 = 65.0;
 
+/// The comminuted zone's allowance a particle: its current-configuration pairs (within 2 h 2^(1/3)
+/// plus a skin, about 200 partners) for the particles it holds. Measured on the Hanchak slab at
+/// 12.7 mm and 434 m/s, whose zone ends with 988 comminuted and 2248 border particles (10 % of the
+/// body): 198.2 MiB peak against 178.5 MiB for the same scene before the zone (fa5e515; `/usr/bin/time
+/// -f %M`, 2026-12-25), 644 bytes over its 32,256 particles.
+const ZONE_BYTES_PER_PARTICLE: f64 = 644.0;
+
 /// What a job is expected to need.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
@@ -29,7 +36,8 @@ impl std::fmt::Display for Estimate {
 pub fn estimate(scene: &Scene) -> Estimate {
     let particles = scene.lattice.len();
     let pairs = particles.saturating_mul(partners(scene.numerics.kappa));
-    Estimate { particles, pairs, bytes: BYTES_PER_PARTICLE * particles as f64 + BYTES_PER_PAIR * pairs as f64 }
+    let per_particle = BYTES_PER_PARTICLE + ZONE_BYTES_PER_PARTICLE;
+    Estimate { particles, pairs, bytes: per_particle * particles as f64 + BYTES_PER_PAIR * pairs as f64 }
 }
 
 /// The lattice sites within the support 2 kappa (in spacings) of an interior particle, itself not
