@@ -593,20 +593,21 @@ fn an_unwritable_store_runs_no_job() {
 #[test]
 fn a_job_beyond_the_memory_budget_is_refused_before_any_runs() {
     let dir = temp_dir("memory");
-    // The quick campaign's jobs: 10,125 particles of 56 partners, about 56 MB each (the fit of
-    // src/run/memory.rs); a budget of 20 MB holds none of them, 200 MB all.
+    // The quick campaign's jobs: 10,125 particles of 56 partners, about 63 MB each (the fit of
+    // src/run/memory.rs with the comminuted zone's allowance); a budget of 20 MB holds none of them,
+    // 200 MB all.
     let path = quick_campaign(&dir, "memory", "");
     let plan = heterosph().arg("plan").arg(&path).output().unwrap();
     let text = String::from_utf8_lossy(&plan.stdout);
-    assert!(text.contains("memory: the largest job needs about 56.2 MB (10125 particles, 567000 pairs)"), "{text}");
-    assert_eq!(text.lines().filter(|l| l.contains(" mem 56.2 MB ")).count(), 6, "{text}");
+    assert!(text.contains("memory: the largest job needs about 62.8 MB (10125 particles, 567000 pairs)"), "{text}");
+    assert_eq!(text.lines().filter(|l| l.contains(" mem 62.8 MB ")).count(), 6, "{text}");
     let out = dir.join("out");
     let refused = heterosph().args(["submit", "--memory", "20M", "--out"]).arg(&out).arg(&path).output().unwrap();
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(2), "{stderr}");
     assert!(
         stderr.contains("6 of 6 jobs cannot fit in memory, so none runs")
-            && stderr.contains("needs about 56.2 MB")
+            && stderr.contains("needs about 62.8 MB")
             && stderr.contains("more than the 21.0 MB that --memory allows"),
         "{stderr}"
     );
@@ -616,7 +617,7 @@ fn a_job_beyond_the_memory_budget_is_refused_before_any_runs() {
         heterosph().args(["simulate", "--memory", "100M", "--out"]).arg(dir.join("one")).arg(&scene).output().unwrap();
     let stderr = String::from_utf8_lossy(&one.stderr);
     assert_eq!(one.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("needs about 450 MB (81000 particles, 4536000 pairs)"), "{stderr}");
+    assert!(stderr.contains("needs about 502 MB (81000 particles, 4536000 pairs)"), "{stderr}");
     assert!(!dir.join("one").exists(), "simulate wrote before refusing");
     let fits = heterosph()
         .args(["submit", "--memory", "200M", "--threads", "2", "--out"])
