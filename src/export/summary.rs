@@ -173,7 +173,7 @@ fn field_interfaces(dir: &Path, job: &Job, record: &RunRecord) -> Result<Option<
     Ok(scene.field().map(|f| cracks::interface_cells(&scene.lattice, &f.selected)).filter(|i| i.iter().any(|&c| c)))
 }
 
-/// Fills `NULL_METRICS` (docs/MODEL.md §8): cracks that ignored the field would lie on its
+/// Fills `NULL_METRICS` (docs/ENSEMBLE.md §2): cracks that ignored the field would lie on its
 /// interfaces as often as the null group's cracks of the same point do.
 fn null_interface_shares(
     rows: &mut [Row],

@@ -1,4 +1,4 @@
-//! Heterogeneity fields (Hušek et al. 2018 §3-6, docs/MODEL.md §7): a factor xi per particle
+//! Heterogeneity fields (Hušek et al. 2018 §3-6, docs/ENSEMBLE.md §1): a factor xi per particle
 //! that oscillates the particle masses (the SPH weights, at constant density) or the strengths, with
 //! the total mass kept exact. Pure functions of (field spec, seed, lattice): every purpose (selection
 //! noise, factors, pores, grains) has its own ChaCha stream. Does not touch solver state.

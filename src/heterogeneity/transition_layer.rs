@@ -1,4 +1,4 @@
-//! Aggregate grains and the interfacial transition zone (Hušek et al. 2018 §6, docs/MODEL.md §7):
+//! Aggregate grains and the interfacial transition zone (Hušek et al. 2018 §6, docs/ENSEMBLE.md §1):
 //! grain diameters from a Fuller grading, rounded (ellipsoids) or sharp (the same ellipsoids cut by
 //! random planes) shapes, placed largest first without overlap; the transition layer is the
 //! one-particle shell of cement paste around the grains (paste particles with a lattice face

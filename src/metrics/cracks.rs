@@ -1,4 +1,4 @@
-//! The crack measures behind the seed paper's claims (Hušek et al. 2018 §5, docs/MODEL.md §8):
+//! The crack measures behind the seed paper's claims (Hušek et al. 2018 §5, docs/ENSEMBLE.md §2):
 //! major cracks (b) "splits, with the formation of many major cracks") and the share of the crack
 //! area on the interfaces of a field (c) "breaks at the interface of the transition of the laminar
 //! field"). Pure functions of cracked cells on the lattice.

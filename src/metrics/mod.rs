@@ -1,4 +1,4 @@
-//! Per-run measures computed from a finished run (docs/MODEL.md §8): the projectile's residual
+//! Per-run measures computed from a finished run (docs/ENSEMBLE.md §2): the projectile's residual
 //! velocity, the damage field and its statistics, crater and spall areas, the crack count and the
 //! crack symmetry. Pure functions of the final state; no I/O.
 

@@ -1,4 +1,4 @@
-//! Crack symmetry of a normal impact on a square plate (docs/MODEL.md §8): the normalised asymmetry
+//! Crack symmetry of a normal impact on a square plate (docs/ENSEMBLE.md §2): the normalised asymmetry
 //! A_g = Σ|D - D∘g| / Σ(D + D∘g) for each element g of the lattice's symmetry group, and the angular
 //! spectrum of the damage around the impact axis.
 

@@ -1,4 +1,4 @@
-//! Ensemble statistics over many job outcomes (docs/MODEL.md §9): per group (field type x parameter
+//! Ensemble statistics over many job outcomes (docs/ENSEMBLE.md §3): per group (field type x parameter
 //! point; [sample] points are pooled within their grid/zip cell) and metric, n, mean, standard
 //! deviation, the Student-t 95 % interval of the mean and the 5/50/95 % quantiles; each field type
 //! against the homogeneous baseline of the same point and against the null group (the

@@ -1,6 +1,6 @@
 //! Heterogeneity fields: the total mass is exact, the draws follow their distribution, the
 //! projections are constant where they must be, fields are reproducible per seed, and the weights
-//! channel's effect under gradient correction is measured (docs/MODEL.md §7).
+//! channel's effect under gradient correction is measured (docs/ENSEMBLE.md §1).
 
 use crate::support::field_spec;
 use heterosph::heterogeneity::{self, FactorDistribution, FieldType, LaminarAxis, kahan_sum};
@@ -159,7 +159,7 @@ fn a_seed_gives_the_same_field_bit_for_bit_and_another_seed_another_field() {
 fn uniform_stress_with_random_volumes_leaves_a_residual_force_only_through_the_weights() {
     // A 14^3 lattice under uniform stress sigma_0 = 10 MPa (all components), the particles' P = sigma_0.
     // Interior forces vanish for uniform volumes; random volumes leave a force imbalance, which is
-    // how the weights channel acts under gradient correction (docs/MODEL.md §7).
+    // how the weights channel acts under gradient correction (docs/ENSEMBLE.md §1).
     let n = 14;
     let dx = 0.005;
     let lattice = Lattice { origin: [0.0; 3], counts: [n, n, n], spacing: dx };
