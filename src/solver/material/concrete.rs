@@ -74,6 +74,18 @@ impl Derived {
     };
 }
 
+/// What one step's volume change did (`Concrete::advance_volume`): J, mu = 1/J - 1 and the pressure
+/// now and at the step's start, the compaction before it, and the plastic volumetric strain.
+struct VolumeStep {
+    volume: f64,
+    mu: f64,
+    old_mu: f64,
+    old_max: f64,
+    old_pressure: f64,
+    pressure: f64,
+    plastic_volumetric: f64,
+}
+
 impl Concrete {
     /// Young's modulus E = 9KG/(3K+G) (Pa).
     pub fn youngs_modulus(&self) -> f64 {
@@ -297,16 +309,8 @@ impl Concrete {
 
         // (a) Compaction EOS, on J integrated from the rate (exact for a constant rate over the step);
         // the plastic volumetric strain feeds the damage.
-        point.log_volume += rate.trace() * dt;
-        let volume = point.log_volume.exp();
-        let mu = 1.0 / volume - 1.0;
-        let (old_mu, old_max) = (point.volumetric_strain, point.max_compression);
-        let old_pressure = self.pressure(old_mu, old_max);
-        point.max_compression = point.max_compression.max(mu);
-        let pressure = self.pressure(mu, point.max_compression);
-        let plastic_volumetric =
-            ((mu - old_mu) - (pressure - old_pressure) / self.unloading_modulus(point.max_compression)).max(0.0);
-        point.volumetric_strain = mu;
+        let VolumeStep { volume, mu, old_mu, old_max, old_pressure, pressure, plastic_volumetric } =
+            self.advance_volume(point, rate, dt, Concrete::pressure);
         if plastic_volumetric > 0.0 {
             // Compaction dissipates the volumetric work -p dJ that the unloading line does not give back
             // (its modulus stiffens as the pores close, so the energy stored at a pressure falls).
@@ -341,12 +345,7 @@ impl Concrete {
             }
         }
         // (c) HJC damage from plastic shear and compaction.
-        if plastic_shear + plastic_volumetric > 0.0 {
-            let t_star = self.tensile_strength / fc;
-            let strain_to_fracture = (self.d1 * (pressure / fc + t_star).max(0.0).powf(self.d2)).max(self.ef_min);
-            point.shear_damage =
-                (point.shear_damage + (plastic_shear + plastic_volumetric) / strain_to_fracture).min(1.0);
-        }
+        self.accumulate_damage(point, plastic_shear + plastic_volumetric, pressure);
         point.effective_stress = deviator - Mat3::diagonal(pressure);
 
         // (d) Crack band: exponential softening in Rankine's equivalent strain, the largest principal
@@ -383,16 +382,8 @@ impl Concrete {
         let strain_rate = (2.0 / 3.0 * rate.contract(rate)).sqrt();
         let fc = self.compressive_strength;
         let (old_deviator, old_stress_pressure) = (point.stress.deviator(), -point.stress.trace() / 3.0);
-        point.log_volume += rate.trace() * dt;
-        let volume = point.log_volume.exp();
-        let mu = 1.0 / volume - 1.0;
-        let (old_mu, old_max) = (point.volumetric_strain, point.max_compression);
-        let old_pressure = self.comminuted_pressure(old_mu, old_max);
-        point.max_compression = point.max_compression.max(mu);
-        let pressure = self.comminuted_pressure(mu, point.max_compression);
-        let plastic_volumetric =
-            ((mu - old_mu) - (pressure - old_pressure) / self.unloading_modulus(point.max_compression)).max(0.0);
-        point.volumetric_strain = mu;
+        let VolumeStep { volume, mu, old_mu, old_max, pressure, plastic_volumetric, .. } =
+            self.advance_volume(point, rate, dt, Concrete::comminuted_pressure);
         let trial = old_deviator + rate.deviator() * (2.0 * self.shear_modulus * dt);
         let mut deviator = trial;
         let q = (1.5 * trial.contract(&trial)).sqrt();
@@ -413,12 +404,7 @@ impl Concrete {
         // radial return alone, as in `update`).
         let plastic_shear = (2.0 / 3.0 * plastic_deviator.contract(&plastic_deviator)).sqrt();
         point.plastic_strain += plastic_shear;
-        if plastic_shear + plastic_volumetric > 0.0 {
-            let t_star = self.tensile_strength / fc;
-            let strain_to_fracture = (self.d1 * (pressure / fc + t_star).max(0.0).powf(self.d2)).max(self.ef_min);
-            point.shear_damage =
-                (point.shear_damage + (plastic_shear + plastic_volumetric) / strain_to_fracture).min(1.0);
-        }
+        self.accumulate_damage(point, plastic_shear + plastic_volumetric, pressure);
         point.stress = deviator - Mat3::diagonal(pressure);
         point.effective_stress = point.stress;
         // The books, per initial volume, as what the step's stress power (J sigma_mid : d dt, J at
@@ -435,6 +421,40 @@ impl Concrete {
         let recovered = self.comminuted_recoverable_energy(mu, point.max_compression)
             - self.comminuted_recoverable_energy(old_mu, old_max);
         point.compaction_work += volume_power - recovered;
+    }
+
+    /// (a) of `update` and `update_comminuted`: J from the rate (ln J += tr d dt), the EOS's pressure
+    /// before and after (`pressure_of`, intact or comminuted), the compaction reached, and the plastic
+    /// volumetric strain, the part of the step's d mu the unloading line does not give back.
+    fn advance_volume(
+        &self,
+        point: &mut MaterialPoint,
+        rate: &Mat3,
+        dt: f64,
+        pressure_of: fn(&Concrete, f64, f64) -> f64,
+    ) -> VolumeStep {
+        point.log_volume += rate.trace() * dt;
+        let volume = point.log_volume.exp();
+        let mu = 1.0 / volume - 1.0;
+        let (old_mu, old_max) = (point.volumetric_strain, point.max_compression);
+        let old_pressure = pressure_of(self, old_mu, old_max);
+        point.max_compression = point.max_compression.max(mu);
+        let pressure = pressure_of(self, mu, point.max_compression);
+        let plastic_volumetric =
+            ((mu - old_mu) - (pressure - old_pressure) / self.unloading_modulus(point.max_compression)).max(0.0);
+        point.volumetric_strain = mu;
+        VolumeStep { volume, mu, old_mu, old_max, old_pressure, pressure, plastic_volumetric }
+    }
+
+    /// (c) HJC's damage: D_c grows by the step's plastic strain (shear and volumetric) over the strain
+    /// to fracture max(D1 (P* + T*)^D2, EF_min), up to 1.
+    fn accumulate_damage(&self, point: &mut MaterialPoint, plastic: f64, pressure: f64) {
+        if plastic > 0.0 {
+            let fc = self.compressive_strength;
+            let t_star = self.tensile_strength / fc;
+            let strain_to_fracture = (self.d1 * (pressure / fc + t_star).max(0.0).powf(self.d2)).max(self.ef_min);
+            point.shear_damage = (point.shear_damage + plastic / strain_to_fracture).min(1.0);
+        }
     }
 
     /// (d) of `update`: the crack band's damage from the effective stress just found, and the
