@@ -2,6 +2,7 @@
 //! jittered off them, or on the lattice turned about the impact axis. Geometry only; shared by the
 //! scene, the heterogeneity fields, the metrics and the pictures, which all work on the cells.
 
+use crate::solver::symmetry::{Flip, Symmetry};
 use crate::solver::tensor::Vec3;
 use rand::{RngExt, SeedableRng};
 
@@ -44,6 +45,39 @@ impl Lattice {
             let k = ((x[a] - self.origin[a]) / self.spacing).floor();
             if k > 0.0 { (k as usize).min(self.counts[a] - 1) } else { 0 }
         })
+    }
+
+    /// This lattice unfolded across the mirror planes through the origin (`Symmetry`), on which
+    /// this one is the part on their positive sides: twice the cells along each mirrored axis.
+    pub fn unfolded(&self, symmetry: Symmetry) -> Lattice {
+        let mut whole = *self;
+        for a in symmetry.axes() {
+            whole.origin[a] = self.origin[a] - self.counts[a] as f64 * self.spacing;
+            whole.counts[a] = 2 * self.counts[a];
+        }
+        whole
+    }
+
+    /// For each cell of `whole` (`unfolded`), in index order, this lattice's cell whose image it
+    /// is and the reflection that maps one to the other.
+    pub fn images_in(&self, whole: &Lattice) -> Vec<(usize, Flip)> {
+        (0..whole.len())
+            .map(|k| {
+                let c = whole.cell(k);
+                let mut sign = [1.0; 3];
+                let cell = [0, 1, 2].map(|a| {
+                    if whole.counts[a] == self.counts[a] {
+                        c[a]
+                    } else if c[a] < self.counts[a] {
+                        sign[a] = -1.0;
+                        self.counts[a] - 1 - c[a]
+                    } else {
+                        c[a] - self.counts[a]
+                    }
+                });
+                (self.index(cell), Flip(sign))
+            })
+            .collect()
     }
 
     /// Whether a lattice cell lies within `layers` layers of the min (or max) face of axis `a`.
@@ -151,4 +185,26 @@ fn turned_sites(lattice: &Lattice, angle: f64) -> Vec<Vec3> {
             plane.iter().map(move |&[x, y]| [x, y, z])
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_cell_of_the_unfolded_lattice_is_the_mirror_image_of_one_modelled_cell() {
+        let quarter = Lattice { origin: [0.0, 0.0, -0.3], counts: [3, 4, 2], spacing: 0.1 };
+        let symmetry = Symmetry { x: true, y: true };
+        let whole = quarter.unfolded(symmetry);
+        assert_eq!(whole.counts, [6, 8, 2]);
+        let images = quarter.images_in(&whole);
+        let mut seen = vec![0; quarter.len()];
+        for (k, &(i, flip)) in images.iter().enumerate() {
+            let (site, image) = (whole.position(whole.cell(k)), flip.vec(quarter.position(quarter.cell(i))));
+            assert!((0..3).all(|a| (site[a] - image[a]).abs() < 1e-12), "cell {k}: {site:?} against {image:?}");
+            seen[i] += 1;
+        }
+        // Each modelled cell once in each of the four quadrants.
+        assert!(seen.iter().all(|&n| n == 4), "{seen:?}");
+    }
 }

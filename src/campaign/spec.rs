@@ -77,6 +77,10 @@ pub struct OutputFile {
     pub vtk_every: Option<i64>,
     /// The jobs that write frames: the first k in plan order (an integer) or a list of job ids.
     pub vtk_jobs: Option<toml::Value>,
+    /// Frames of a model cut at mirror planes show the whole body, unfolded (default: the part
+    /// modelled).
+    #[serde(default)]
+    pub vtk_whole_body: bool,
 }
 
 /// Which jobs write ParaView frames.
@@ -94,6 +98,8 @@ pub enum VtkJobs {
 pub struct Output {
     /// Steps between frames, and the jobs that write them.
     pub vtk: Option<(u64, VtkJobs)>,
+    /// The frames unfold a model cut at mirror planes into the whole body.
+    pub whole_body: bool,
 }
 
 impl Output {
@@ -112,9 +118,15 @@ impl Output {
                 ));
             }
         };
+        let whole_body = file.vtk_whole_body;
+        if whole_body && file.vtk_every.is_none() {
+            return Err(
+                "[output] vtk_whole_body = true without vtk_every: it unfolds the frames, and none are written".into(),
+            );
+        }
         match (file.vtk_every, jobs) {
-            (None, None) => Ok(Output { vtk: None }),
-            (Some(every), Some(jobs)) if every >= 1 => Ok(Output { vtk: Some((every as u64, jobs)) }),
+            (None, None) => Ok(Output { vtk: None, whole_body }),
+            (Some(every), Some(jobs)) if every >= 1 => Ok(Output { vtk: Some((every as u64, jobs)), whole_body }),
             (Some(every), Some(_)) => {
                 Err(format!("[output] vtk_every = {every}: must be at least 1 (steps between frames)"))
             }

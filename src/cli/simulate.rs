@@ -1,5 +1,5 @@
 //! `heterosph simulate SCENE.toml [--out DIR] [--threads N] [--job-deadline-s S] [--memory SIZE]
-//! [--vtk-every N]`: one run of one scene, a campaign of one job (`run::job`): its record is a job's.
+//! [--vtk-every N [--vtk-whole-body]]`: one run of one scene, a campaign of one job (`run::job`): its record is a job's.
 
 use super::Outcome;
 use super::run_flags::{RunFlags, at_least_one};
@@ -25,6 +25,10 @@ pub struct Args {
     /// projectile.pvd, written while the run goes.
     #[arg(long, value_name = "N", value_parser = at_least_one)]
     vtk_every: Option<usize>,
+    /// Frames of a model cut at mirror planes show the whole body, unfolded (default: the part
+    /// modelled).
+    #[arg(long, requires = "vtk_every")]
+    vtk_whole_body: bool,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -56,7 +60,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let progress = RunProgress::standalone(scene.name.clone());
     let options = job::Options {
         deadline_s: args.flags.job_deadline_s,
-        frames: args.vtk_every.map(|every| (every as u64, frame_dir.as_path())),
+        frames: args.vtk_every.map(|every| (every as u64, frame_dir.as_path(), args.vtk_whole_body)),
         progress: Some(&progress),
     };
     let started = std::time::Instant::now();

@@ -5,8 +5,9 @@
 //! pictures (positions to 1e-7 relative). Does not decide when frames are taken (`run::frames`).
 
 use crate::solver::summary::ProjectileSample;
+use crate::solver::symmetry::Flip;
 use crate::solver::tensor::{Mat3, Vec3};
-use crate::solver::{ProjectileShape, Simulation};
+use crate::solver::{BodyView, ProjectileShape, Simulation};
 use base64::Engine;
 use std::fmt::Write;
 
@@ -40,22 +41,21 @@ fn vectors(values: impl Iterator<Item = Vec3>) -> Vec<f32> {
 /// The point arrays of the particles: velocity, displacement from the reference position, damage,
 /// mass, mass factor (mass over `nominal_mass_kg`, the lattice mass density * spacing^3), pressure,
 /// von Mises stress, and whether the particle is still part of the body.
-pub fn particle_arrays(sim: &Simulation, nominal_mass_kg: f64) -> Vec<PointArray> {
-    let n = sim.position().len();
-    let stress: Vec<Mat3> = (0..n).map(|i| sim.cauchy_stress(i)).collect();
+pub fn particle_arrays(body: &BodyView, nominal_mass_kg: f64) -> Vec<PointArray> {
     let displacement =
-        sim.position().iter().zip(sim.reference_position()).map(|(x, x0)| [0, 1, 2].map(|a| x[a] - x0[a]));
+        body.position.iter().zip(&body.reference_position).map(|(x, x0)| [0, 1, 2].map(|a| x[a] - x0[a]));
     let scalar = |name, values: Vec<f32>| PointArray { name, components: 1, values };
+    let flag = |flags: &[bool]| flags.iter().map(|&a| if a { 1.0 } else { 0.0 }).collect();
     vec![
-        PointArray { name: "velocity_m_s", components: 3, values: vectors(sim.velocity().iter().copied()) },
+        PointArray { name: "velocity_m_s", components: 3, values: vectors(body.velocity.iter().copied()) },
         PointArray { name: "displacement_m", components: 3, values: vectors(displacement) },
-        scalar("damage_1", sim.damage().map(|d| d as f32).collect()),
-        scalar("mass_kg", sim.mass().iter().map(|&m| m as f32).collect()),
-        scalar("mass_factor_1", sim.mass().iter().map(|&m| (m / nominal_mass_kg) as f32).collect()),
-        scalar("pressure_pa", stress.iter().map(|s| pressure(s) as f32).collect()),
-        scalar("von_mises_stress_pa", stress.iter().map(|s| von_mises(s) as f32).collect()),
-        scalar("active_1", sim.active().iter().map(|&a| if a { 1.0 } else { 0.0 }).collect()),
-        scalar("comminuted_1", sim.comminuted().iter().map(|&c| if c { 1.0 } else { 0.0 }).collect()),
+        scalar("damage_1", body.damage.iter().map(|&d| d as f32).collect()),
+        scalar("mass_kg", body.mass.iter().map(|&m| m as f32).collect()),
+        scalar("mass_factor_1", body.mass.iter().map(|&m| (m / nominal_mass_kg) as f32).collect()),
+        scalar("pressure_pa", body.stress.iter().map(|s| pressure(s) as f32).collect()),
+        scalar("von_mises_stress_pa", body.stress.iter().map(|s| von_mises(s) as f32).collect()),
+        scalar("active_1", flag(&body.active)),
+        scalar("comminuted_1", flag(&body.comminuted)),
     ]
 }
 
@@ -129,8 +129,10 @@ fn polydata(points: &[Vec3], arrays: &[PointArray], triangles: Option<&[[i32; 3]
 }
 
 /// The particles of `sim` now, as a `.vtp` text.
-pub fn particles_vtp(sim: &Simulation, nominal_mass_kg: f64) -> String {
-    polydata(sim.position(), &particle_arrays(sim, nominal_mass_kg), None, sim.time())
+/// With `images` (`Scene::images`), the whole body a model cut at mirror planes stands for.
+pub fn particles_vtp(sim: &Simulation, images: Option<&[(usize, Flip)]>, nominal_mass_kg: f64) -> String {
+    let body = sim.whole_body(images);
+    polydata(&body.position, &particle_arrays(&body, nominal_mass_kg), None, sim.time())
 }
 
 /// Two unit vectors that complete `axis` to a right-handed frame.

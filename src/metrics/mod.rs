@@ -8,7 +8,7 @@ mod symmetry;
 use crate::nan;
 use crate::scene::{Lattice, Scene};
 use crate::solver::tensor::{dot, sub};
-use crate::solver::{RunSummary, Simulation};
+use crate::solver::{BodyView, RunSummary, Simulation};
 use serde::{Deserialize, Serialize};
 pub use symmetry::{
     AngularSpectrum, SymmetryIndices, angular_spectrum, coarse_asymmetry_index, indices as symmetry_indices,
@@ -118,20 +118,23 @@ pub struct Metrics {
     pub lattice_counts: [usize; 3],
 }
 
+/// The metrics of the whole body: a model cut at mirror planes is unfolded first (docs/MODEL.md §8).
 pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metrics {
-    let lattice = &scene.lattice;
+    let lattice = &scene.whole_lattice();
+    let images = scene.images();
+    let body = sim.whole_body(images.as_deref());
     // The damage on the lattice's cells, each the particle's nearest its site (a turned lattice's
     // particles do not sit on the cells): the crack measures and pictures work on the cells.
-    let sites = scene.packing.site_particles(lattice, sim.reference_position());
-    let particle_damage: Vec<f64> = sim.damage().collect();
+    let sites = scene.packing.site_particles(lattice, &body.reference_position);
+    let particle_damage = &body.damage;
     let damage: Vec<f64> = sites.iter().map(|&i| particle_damage[i]).collect();
     // The rear face as the solver's stop rule sees it: the lowest particle's centre.
-    let rear = sim.reference_position().iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+    let rear = body.reference_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
     let projectile = projectile_outcome(scene, summary, rear);
     let centre = impact_centre(scene);
     Metrics {
         projectile,
-        damage: damage_measures(lattice, &sites, &particle_damage, sim),
+        damage: damage_measures(lattice, &sites, particle_damage, &body),
         symmetry: symmetry_indices(lattice, &damage),
         coarse_asymmetry_index: coarse_asymmetry_index(
             lattice.counts,
@@ -141,8 +144,12 @@ pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metric
         angular_spectrum: scene.projectile.map(|p| angular_spectrum(lattice, &damage, centre, 2.0 * p.shape.radius)),
         cracks: scene.projectile.map(|p| {
             let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
-            let field = scene.field();
-            cracks::claims(lattice, &cracked, 2.0 * p.shape.radius, field.as_ref().map(|f| f.selected.as_slice()))
+            // The field's selected cells on the whole lattice: each cell takes its source's.
+            let selected = scene.field().map(|f| match &images {
+                Some(images) => images.iter().map(|&(i, _)| f.selected[i]).collect(),
+                None => f.selected,
+            });
+            cracks::claims(lattice, &cracked, 2.0 * p.shape.radius, selected.as_deref())
         }),
         damage_field: damage,
         lattice_counts: lattice.counts,
@@ -193,10 +200,10 @@ fn projectile_outcome(scene: &Scene, summary: &RunSummary, rear_face: f64) -> Op
 }
 
 /// `sites`: the particle each lattice cell reads (`Packing::site_particles`); `damage` per particle.
-fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], sim: &Simulation) -> DamageMeasures {
+fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], body: &BodyView) -> DamageMeasures {
     let [nx, ny, nz] = lattice.counts;
     let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
-    let volume = sim.initial_volume();
+    let volume = &body.initial_volume;
     let total: f64 = volume.iter().sum();
     // A fold from +0.0, not `sum`: the sum of no terms is -0.0, which an undamaged block would report.
     let damaged_fraction_1 = cracked.iter().zip(volume).filter(|(c, _)| **c).fold(0.0, |sum, (_, v)| sum + v) / total;
@@ -219,8 +226,7 @@ fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], sim: &Sim
         })
         .collect();
     // A face column is cratered when its face particle is cracked or has moved off by a spacing.
-    let reference = sim.reference_position();
-    let position = sim.position();
+    let (reference, position) = (&body.reference_position, &body.position);
     let face_area = |iz: usize| {
         let mut columns = 0;
         for iy in 0..ny {
@@ -248,7 +254,7 @@ fn damage_measures(lattice: &Lattice, sites: &[usize], damage: &[f64], sim: &Sim
         rear_spall_diameter_m: diameter(rear),
         crack_count,
         largest_crack_particles,
-        deleted_particles: (0..sim.active().len()).filter(|&i| sim.is_deleted(i)).count(),
+        deleted_particles: body.deleted.iter().filter(|&&d| d).count(),
     }
 }
 

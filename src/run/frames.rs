@@ -8,6 +8,7 @@ use crate::export::vtk;
 use crate::scene::Scene;
 use crate::solver::ProjectileShape;
 use crate::solver::Simulation;
+use crate::solver::symmetry::Flip;
 use crate::solver::tensor::Vec3;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -32,13 +33,16 @@ pub struct FrameWriter {
     every: u64,
     nominal_mass_kg: f64,
     projectile: Option<(ProjectileShape, Vec3)>,
+    /// The whole body's particles, for a model cut at mirror planes whose frames are unfolded.
+    images: Option<Vec<(usize, Flip)>>,
     frames: Frames,
     error: Option<anyhow::Error>,
 }
 
 impl FrameWriter {
-    /// A writer of a frame every `every` steps of a run of `scene` into `dir` (emptied first).
-    pub fn new(scene: &Scene, every: u64, dir: &Path) -> Result<FrameWriter> {
+    /// A writer of a frame every `every` steps of a run of `scene` into `dir` (emptied first); of
+    /// the whole body (`whole_body`) or of the particles modelled.
+    pub fn new(scene: &Scene, every: u64, dir: &Path, whole_body: bool) -> Result<FrameWriter> {
         if every == 0 {
             bail!("frames every 0 steps: must be at least 1");
         }
@@ -48,7 +52,7 @@ impl FrameWriter {
         }
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create the frame directory {}", dir.display()))?;
         let projectile = scene.projectile.map(|p| {
-            let (body, _) = p.build(&scene.lattice, &scene.material.elastic());
+            let (body, _) = p.build(&scene.whole_lattice(), &scene.material.elastic());
             (body.shape, body.axis)
         });
         Ok(FrameWriter {
@@ -56,6 +60,7 @@ impl FrameWriter {
             every,
             nominal_mass_kg: scene.material.elastic().density * scene.lattice.spacing.powi(3),
             projectile,
+            images: scene.images().filter(|_| whole_body),
             frames: Frames { steps: Vec::new(), times_s: Vec::new() },
             error: None,
         })
@@ -73,8 +78,10 @@ impl FrameWriter {
             return;
         }
         let (particles, body) = frame_files(sim.steps());
-        let mut written =
-            write_atomically(&self.dir.join(&particles), vtk::particles_vtp(sim, self.nominal_mass_kg).as_bytes());
+        let mut written = write_atomically(
+            &self.dir.join(&particles),
+            vtk::particles_vtp(sim, self.images.as_deref(), self.nominal_mass_kg).as_bytes(),
+        );
         if let (Ok(()), Some((shape, axis)), Some(state)) = (&written, &self.projectile, sim.projectile()) {
             written = write_atomically(
                 &self.dir.join(&body),

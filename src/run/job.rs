@@ -27,8 +27,9 @@ pub struct JobRun {
 pub struct Options<'a> {
     /// Wall-clock limit of the run (s).
     pub deadline_s: Option<f64>,
-    /// Steps between ParaView frames, and their directory.
-    pub frames: Option<(u64, &'a Path)>,
+    /// Steps between ParaView frames, their directory, and whether they unfold a model cut at
+    /// mirror planes into the whole body.
+    pub frames: Option<(u64, &'a Path, bool)>,
     /// Prints progress lines within the run.
     pub progress: Option<&'a super::progress::RunProgress>,
 }
@@ -49,7 +50,8 @@ pub fn run(job: &Job, base: &Path, options: Options) -> Result<JobRun, RunFailur
     let mut sim = Simulation::new(scene.setup()).map_err(|e| RunFailure::Setup(e.to_string()))?;
     let setup_wall_time_s = started.elapsed().as_secs_f64();
     let deadline = options.deadline_s.map(|s| Instant::now() + Duration::from_secs_f64(s));
-    let mut writer = options.frames.map(|(every, dir)| super::frames::FrameWriter::new(&scene, every, dir));
+    let mut writer =
+        options.frames.map(|(every, dir, whole)| super::frames::FrameWriter::new(&scene, every, dir, whole));
     let end_time = scene.numerics.end_time;
     let summary = sim.run_observed(Some(interrupt::flag()), deadline, &mut |sim| {
         if let Some(progress) = options.progress {

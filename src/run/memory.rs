@@ -21,6 +21,7 @@ const ZONE_BYTES_PER_PARTICLE: f64 = 644.0;
 /// What a job is expected to need.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
+    /// The particles modelled and the ghosts of its mirror planes.
     pub particles: usize,
     /// Directed pairs, as if every particle had an interior particle's partners (an upper bound).
     pub pairs: usize,
@@ -34,10 +35,26 @@ impl std::fmt::Display for Estimate {
 }
 
 pub fn estimate(scene: &Scene) -> Estimate {
-    let particles = scene.lattice.len();
+    let particles = scene.lattice.len() + ghosts(scene);
     let pairs = particles.saturating_mul(partners(scene.numerics.kappa));
     let per_particle = BYTES_PER_PARTICLE + ZONE_BYTES_PER_PARTICLE;
     Estimate { particles, pairs, bytes: per_particle * particles as f64 + BYTES_PER_PAIR * pairs as f64 }
+}
+
+/// The ghosts of a scene's mirror planes (docs/MODEL.md §8): for each reflection, the lattice's
+/// layers within the ghosts' band of the planes it reflects about (the nearest layer half a spacing
+/// off a plane) times the full extent along the other axes. Every array a particle has, a ghost has.
+pub fn ghosts(scene: &Scene) -> usize {
+    let l = &scene.lattice;
+    let band = crate::solver::comminuted::mirror_reach(2.0 * scene.numerics.kappa * l.spacing) - 0.5 * l.spacing;
+    let layers = |a: usize| ((band / l.spacing - 0.5).ceil().max(0.0) as usize).min(l.counts[a]);
+    scene
+        .symmetry
+        .reflections()
+        .iter()
+        .skip(1)
+        .map(|flip| (0..3).map(|a| if flip.0[a] < 0.0 { layers(a) } else { l.counts[a] }).product::<usize>())
+        .sum()
 }
 
 /// The lattice sites within the support 2 kappa (in spacings) of an interior particle, itself not

@@ -68,7 +68,7 @@ pub fn run_jobs(
             let run_progress = progress.run(format!("job {} #{}", job.id, job.index));
             let options = job::Options {
                 deadline_s,
-                frames: output.vtk_every(job).map(|every| (every, frame_dir.as_path())),
+                frames: output.vtk_every(job).map(|every| (every, frame_dir.as_path(), output.whole_body)),
                 progress: Some(&run_progress),
             };
             let run = catch_unwind(AssertUnwindSafe(|| job::run(job, campaign_path, options)))

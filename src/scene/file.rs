@@ -45,6 +45,11 @@ pub struct BlockFile {
     /// 0: the lattice's axes along the block's edges). The turned lattice is cut to the block.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lattice_angle_deg: Option<f64>,
+    /// Mirror planes through the impact axis, "x" (x = 0) and "y" (y = 0): the block given is the
+    /// part on their positive sides, its min faces on the planes, and the results are the whole
+    /// body's (docs/MODEL.md §8). Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub symmetry_planes: Vec<Axis>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

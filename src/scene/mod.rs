@@ -6,9 +6,10 @@ pub mod concrete;
 pub mod file;
 pub mod heterogeneity;
 pub mod projectile;
+mod symmetry;
 
 pub use crate::lattice::{Lattice, Packing};
-use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Separation, Setup, tensor::Vec3};
+use crate::solver::{Body, Constraint, LinearElastic, Material, Numerics, Separation, Setup, Symmetry, tensor::Vec3};
 use file::{Axis, Face, SceneFile};
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
@@ -97,6 +98,9 @@ pub struct Scene {
     pub collision: Option<crate::solver::CollisionLaw>,
     pub heterogeneity: Option<crate::heterogeneity::FieldSpec>,
     pub numerics: Numerics,
+    /// The mirror planes the block is cut at (`[block] symmetry_planes`): the lattice is the
+    /// modelled part's, on the planes' positive sides, and the results the whole body's.
+    pub symmetry: Symmetry,
     /// The file as read, for the record in result files.
     pub file: SceneFile,
 }
@@ -182,6 +186,15 @@ impl Scene {
                 "\"stretch\" cuts bonds at the crack band's failure strain and needs a [material.concrete] section; use \"never\", or add the section",
             ));
         }
+        let symmetry = symmetry::validate(
+            &file,
+            &lattice,
+            &packing,
+            projectile.as_ref(),
+            heterogeneity.as_ref(),
+            &boundaries,
+            &numerics,
+        )?;
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
         Ok(Scene {
             name,
@@ -194,8 +207,20 @@ impl Scene {
             collision,
             heterogeneity,
             numerics,
+            symmetry,
             file,
         })
+    }
+
+    /// The whole body's lattice: the modelled part's unfolded across its mirror planes.
+    pub fn whole_lattice(&self) -> Lattice {
+        self.lattice.unfolded(self.symmetry)
+    }
+
+    /// With mirror planes, each cell of the whole lattice as the image of a modelled particle
+    /// (`Lattice::images_in`; the packing is then the lattice, cell k particle k); none without.
+    pub fn images(&self) -> Option<Vec<(usize, crate::solver::symmetry::Flip)>> {
+        (!self.symmetry.is_none()).then(|| self.lattice.images_in(&self.whole_lattice()))
     }
 
     /// The heterogeneity field of this scene, if it has one.
@@ -236,8 +261,9 @@ impl Scene {
             },
             material: self.material,
             numerics: self.numerics,
-            projectile: self.projectile.map(|p| p.build(lattice, &self.material.elastic())),
+            projectile: self.projectile.map(|p| p.build(&self.whole_lattice(), &self.material.elastic())),
             collision: self.collision,
+            symmetry: self.symmetry,
         }
     }
 

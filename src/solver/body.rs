@@ -6,6 +6,7 @@ use super::kernel::KernelKind;
 use super::layout::PairLayoutChoice;
 use super::material::Material;
 use super::projectile::{ContactLaw, Projectile};
+use super::symmetry::Symmetry;
 use super::tensor::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -137,4 +138,7 @@ pub struct Setup {
     pub projectile: Option<(Projectile, ContactLaw)>,
     /// Particle-particle contact, if the scene has it.
     pub collision: Option<CollisionLaw>,
+    /// The mirror planes the body is cut at (`symmetry`): the body given is the part on their
+    /// positive sides, and every result is the whole body's.
+    pub symmetry: Symmetry,
 }

@@ -52,6 +52,22 @@ pub struct EnergyPartition {
 }
 
 impl EnergyPartition {
+    /// Every term times `copies` (the images of a mirrored body; exact for 1).
+    pub fn scaled(self, copies: f64) -> EnergyPartition {
+        EnergyPartition {
+            strain_j: copies * self.strain_j,
+            plastic_j: copies * self.plastic_j,
+            compaction_j: copies * self.compaction_j,
+            fracture_j: copies * self.fracture_j,
+            rod_spring_j: copies * self.rod_spring_j,
+            rod_friction_j: copies * self.rod_friction_j,
+            particle_spring_j: copies * self.particle_spring_j,
+            particle_damping_j: copies * self.particle_damping_j,
+            particle_friction_j: copies * self.particle_friction_j,
+            fragment_kinetic_j: copies * self.fragment_kinetic_j,
+        }
+    }
+
     /// The internal energy less its parts: the error of integrating the material's books.
     pub fn material_residual_j(&self, internal_j: f64) -> f64 {
         internal_j - self.strain_j - self.plastic_j - self.compaction_j - self.fracture_j

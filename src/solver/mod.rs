@@ -27,6 +27,7 @@ pub mod reference;
 pub mod simd;
 pub mod simulation;
 pub mod summary;
+pub mod symmetry;
 pub mod tensor;
 pub mod tiles;
 
@@ -38,5 +39,6 @@ pub use layout::{PairLayout, PairLayoutChoice};
 pub use material::concrete::{self, Concrete};
 pub use material::{LinearElastic, Material};
 pub use projectile::{ContactLaw, Nose, Projectile, ProjectileShape};
-pub use simulation::{SetupError, Simulation};
+pub use simulation::{BodyView, SetupError, Simulation};
 pub use summary::{ComminutedZoneSummary, Conversions, Deletions, PhaseTimes, RunSummary, StopReason};
+pub use symmetry::Symmetry;

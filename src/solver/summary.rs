@@ -122,6 +122,9 @@ pub struct RunSummary {
     /// Where the steps' wall time went.
     pub phase_times: PhaseTimes,
     pub history: Vec<HistorySample>,
+    /// The mirror planes, for a model cut at them (absent for a whole body).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetry: Option<SymmetrySummary>,
 }
 
 /// Wall time of the parts of a step (s), summed over the run: where the solver's time goes
@@ -154,6 +157,50 @@ pub struct Deletions {
     /// reference bonds went, under `Opening` its remaining bonds span space too weakly
     /// (DETACHED_SUPPORT_FRACTION).
     pub separated: usize,
+}
+
+impl Deletions {
+    /// The counts of `copies` images of a mirrored body.
+    pub fn scaled(self, copies: usize) -> Deletions {
+        let Deletions { det_f_low, det_f_high, degenerate, separated } = self;
+        Deletions {
+            det_f_low: copies * det_f_low,
+            det_f_high: copies * det_f_high,
+            degenerate: copies * degenerate,
+            separated: copies * separated,
+        }
+    }
+}
+
+impl Conversions {
+    /// The counts of `copies` images of a mirrored body.
+    pub fn scaled(self, copies: usize) -> Conversions {
+        let Conversions { det_f_low, det_f_high, degenerate, separated, crushed } = self;
+        Conversions {
+            det_f_low: copies * det_f_low,
+            det_f_high: copies * det_f_high,
+            degenerate: copies * degenerate,
+            separated: copies * separated,
+            crushed: copies * crushed,
+        }
+    }
+}
+
+/// A model cut at mirror planes (docs/MODEL.md §8): the counts of a run's summary are the whole
+/// body's, `discretisation` and the speed are the modelled part's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SymmetrySummary {
+    /// The planes, "x" for x = 0 and "y" for y = 0.
+    pub planes: Vec<String>,
+    /// Copies of the modelled part in the whole body (2 or 4).
+    pub multiplicity: usize,
+    /// Particles modelled, and their ghosts (the images within reach of a plane).
+    pub modelled_particles: usize,
+    pub ghost_particles: usize,
+    /// The most real particles at any step that had come within the ghosts' band of a plane
+    /// without an image: 0 unless matter flowed towards a plane from beyond the band, where the
+    /// mirror would have been incomplete.
+    pub unmirrored_particles: usize,
 }
 
 /// Particles converted into the comminuted zone, by the rule that converted them (docs/MODEL.md §3;

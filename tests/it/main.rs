@@ -24,5 +24,6 @@ mod stability;
 mod stats;
 mod stop_rule;
 mod support;
+mod symmetry;
 mod validate;
 mod vtk;

@@ -26,6 +26,7 @@ use super::kernel::{Kernel, KernelKind};
 use super::kinematics::DET_F_MAX;
 use super::reference::ReferencePairs;
 use super::summary::{Conversions, Deletions};
+use super::symmetry::{Flip, Ghosts};
 use super::tensor::{Mat3, Vec3, sub};
 use kinematics::CurrentSums;
 use pairs::{Candidates, CurrentPair, Rows};
@@ -79,6 +80,13 @@ pub fn smoothing_growth_limit() -> f64 {
 /// an eighth of a support (0.3 spacings at kappa 1.2), about ten steps at the rod's speed.
 const SKIN_SUPPORTS: f64 = 0.25;
 
+/// How far from a particle another can act on it through the zone, or enter its neighbour list,
+/// for a support H: its widest current support and the list's skin. The ghosts of a mirror plane
+/// must reach this far (`symmetry`).
+pub fn mirror_reach(support: f64) -> f64 {
+    support * (smoothing_growth_limit() + SKIN_SUPPORTS)
+}
+
 /// Balsara's (1995) floor on the switch's denominator, in c0 / h: a particle at rest keeps its share
 /// of the viscosity defined.
 const BALSARA_FLOOR: f64 = 1e-4;
@@ -123,6 +131,10 @@ pub struct ComminutedZone {
     compression_share: Vec<f64>,
     /// The particles converted, by cause.
     pub conversions: Conversions,
+    /// The real particles (those before the ghosts of a mirror plane), and each ghost's source and
+    /// reflection: a ghost's mode and its sums are its source's, reflected.
+    real: usize,
+    images: Vec<(u32, Flip)>,
 }
 
 /// Particles that entered or left the current mode at a refresh: their stress changes frame.
@@ -155,6 +167,27 @@ impl ComminutedZone {
             stressed: Vec::new(),
             compression_share: Vec::new(),
             conversions: Conversions::default(),
+            real: n,
+            images: Vec::new(),
+        }
+    }
+
+    /// The zone of a body with the mirror planes' `ghosts`.
+    pub fn with_ghosts(mut self, ghosts: &Ghosts) -> ComminutedZone {
+        self.real = ghosts.real;
+        self.images = ghosts.source.iter().copied().zip(ghosts.flip.iter().copied()).collect();
+        self
+    }
+
+    /// Each ghost comminuted where its source is (the caller has taken it out of the continuum).
+    pub fn mirror_members(&mut self, real: usize) {
+        for (k, &(source, _)) in self.images.iter().enumerate() {
+            let (g, member) = (real + k, self.member[source as usize]);
+            if self.member[g] != member {
+                self.member[g] = member;
+                self.border[g] &= !member;
+                self.generation += 1;
+            }
         }
     }
 
@@ -189,7 +222,8 @@ impl ComminutedZone {
     /// How many comminuted and border particles there are now, and how often the candidates were
     /// searched.
     pub fn counts(&self) -> (usize, usize, u64) {
-        (self.member.iter().filter(|&&m| m).count(), self.border.iter().filter(|&&b| b).count(), self.candidates.builds)
+        let real = |flags: &[bool]| flags[..self.real].iter().filter(|&&m| m).count();
+        (real(&self.member), real(&self.border), self.candidates.builds)
     }
 
     /// Marks particle i comminuted; the caller has taken it out of the continuum.
@@ -245,7 +279,11 @@ impl ComminutedZone {
         }
         for i in 0..n {
             let intact = active[i] && !self.member[i];
-            let border = intact && (near[i] || (self.border[i] && !allow_leaving));
+            let border = match i.checked_sub(self.real) {
+                // A ghost is in the current mode where its source is (the sources come first).
+                Some(k) => intact && self.border[self.images[k].0 as usize],
+                None => intact && (near[i] || (self.border[i] && !allow_leaving)),
+            };
             if border && !self.border[i] {
                 transitions.entered.push(i as u32);
             } else if !border && self.border[i] {
@@ -318,8 +356,14 @@ impl ComminutedZone {
             let (_, slope) = Kernel::new(kind, h).value_and_derivative(r);
             Some(CurrentPair { a: a as u32, b: b as u32, a_acts, b_acts, comminuted, dx, r, support, slope })
         };
+        // A pair of two ghosts acts on ghosts alone, whose forces and sums are their sources'.
+        let real = self.real;
         self.pairs.par_extend(
-            self.candidates.pairs.par_iter().filter_map(|&(a, b)| pair(a as usize, b as usize, true, true, true)),
+            self.candidates
+                .pairs
+                .par_iter()
+                .filter(|&&(a, b)| (a.min(b) as usize) < real)
+                .filter_map(|&(a, b)| pair(a as usize, b as usize, true, true, true)),
         );
         let (member, border, slot) = (&self.member, &self.border, &self.slot);
         let bonded: Vec<CurrentPair> = self
@@ -335,7 +379,7 @@ impl ComminutedZone {
                     .filter(move |&(&j, &bond)| {
                         let j = j as usize;
                         // A pair of two border particles is taken from its lower index.
-                        bond > 0.0 && active[j] && !member[j] && !(border[j] && j < i)
+                        bond > 0.0 && active[j] && !member[j] && !(border[j] && j < i) && i.min(j) < real
                     })
                     .filter_map(move |(&j, _)| {
                         let j = j as usize;
@@ -352,6 +396,9 @@ impl ComminutedZone {
             .map(|k| {
                 let i = self.current[k] as usize;
                 let mut sums = CurrentSums::default();
+                if i >= real {
+                    return sums;
+                }
                 for &n in rows.of(k) {
                     let p = &pairs[n as usize];
                     let other = if p.a as usize == i { p.b } else { p.a } as usize;
@@ -361,7 +408,24 @@ impl ComminutedZone {
                 sums
             })
             .collect();
-        self.correction = self.sums.par_iter().map(|s| s.correction(corrected)).collect();
+        self.correction = (self.sums.par_iter(), self.current.par_iter())
+            .into_par_iter()
+            .map(|(s, &i)| if (i as usize) < real { s.correction(corrected) } else { Mat3::IDENTITY })
+            .collect();
+        // A ghost's neighbourhood is cut off at the band's edge: its sums are its source's.
+        for (k, &(source, flip)) in self.images.iter().enumerate() {
+            let (g, s) = (self.slot[self.real + k], self.slot[source as usize]);
+            if g != u32::MAX && s != u32::MAX {
+                let (g, s) = (g as usize, s as usize);
+                let sums = self.sums[s];
+                self.sums[g] = CurrentSums {
+                    shape: flip.mat(&sums.shape),
+                    velocity: flip.mat(&sums.velocity),
+                    partners: sums.partners,
+                };
+                self.correction[g] = flip.mat(&self.correction[s]);
+            }
+        }
     }
 
     /// Slot k's velocity gradient L = G C of the last `assemble`.

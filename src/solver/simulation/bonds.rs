@@ -17,7 +17,8 @@ impl Simulation {
     /// go in the next bond update. True if any was.
     pub(super) fn remove_unphysical_particles(&mut self) -> bool {
         let mut removed = false;
-        for i in 0..self.det_f.len() {
+        // The ghosts leave with their sources (`mirror_points`).
+        for i in 0..self.real() {
             let d = self.det_f[i];
             if self.active[i] && !admissible(d) {
                 self.leave_continuum(i, if d > DET_F_MAX { Cause::DetFHigh } else { Cause::DetFLow });
@@ -36,7 +37,7 @@ impl Simulation {
             return false;
         }
         let crushed: Vec<usize> =
-            (0..self.active.len()).filter(|&i| self.active[i] && self.material_point[i].shear_damage >= 1.0).collect();
+            (0..self.real()).filter(|&i| self.active[i] && self.material_point[i].shear_damage >= 1.0).collect();
         for &i in &crushed {
             self.leave_continuum(i, Cause::Crushed);
         }
@@ -126,13 +127,15 @@ impl Simulation {
             }
         }
         let visit = &self.visit;
-        let cut_pairs: Vec<(u32, u32)> = (&mut self.bonds, &mut self.row_changed, &mut self.loose)
+        let real = self.ghosts.real;
+        let mut cut_pairs: Vec<(u32, u32)> = (&mut self.bonds, &mut self.row_changed, &mut self.loose)
             .into_par_iter()
             .enumerate()
             .flat_map_iter(|(i, (row, row_changed, loose))| {
                 *row_changed = false;
                 let mut cut_pairs = Vec::new();
-                if !(active[i] && visit[i]) {
+                // A ghost's row follows its source's (`mirror_bond_rows`).
+                if !(active[i] && visit[i]) || i >= real {
                     return cut_pairs;
                 }
                 let pairs = pairs.of(i);
@@ -167,10 +170,11 @@ impl Simulation {
                 cut_pairs
             })
             .collect();
+        cut_pairs.extend(self.mirror_cut_bonds());
         self.record_cut_distances(cut_pairs);
         // A deleted particle's bonds go too, which may leave a neighbour below the fraction in turn.
         loop {
-            let detached: Vec<usize> = (0..self.bonds.len())
+            let detached: Vec<usize> = (0..self.real())
                 .filter(|&i| self.row_changed[i] && self.active[i])
                 .filter(|&i| {
                     let row = &self.bonds[i];
@@ -212,6 +216,8 @@ impl Simulation {
     /// Cuts every bond of a deleted particle, flagging the rows it changes (and leaving the other
     /// flags as they are).
     fn cut_bonds_of_deleted(&mut self) {
+        // The ghosts leave the continuum with their sources.
+        self.mirror_points();
         let (active, pairs) = (&self.active, &self.pairs);
         let cut: Vec<(u32, u32)> = (&mut self.bonds, &mut self.row_changed, &mut self.loose)
             .into_par_iter()
@@ -240,7 +246,8 @@ impl Simulation {
     /// turn.
     pub(super) fn rebuild_shape_inverses(&mut self) {
         loop {
-            // Every change of the bonds passes here, with its rows flagged.
+            // Every change of the bonds passes here, with its rows flagged; the ghost rows follow.
+            self.mirror_bond_rows();
             for (stale, &changed) in self.stale_bond_rows.iter_mut().zip(&self.row_changed) {
                 *stale |= changed;
             }
@@ -249,8 +256,10 @@ impl Simulation {
             }
             // Rebuild in place; the flag is reused to mark the rows left singular.
             let (pairs, bonds, volume, active) = (&self.pairs, &self.bonds, &self.volume, &self.active);
+            let real = self.ghosts.real;
             (&mut self.shape_inverse, &mut self.row_changed).into_par_iter().enumerate().for_each(|(i, (b, flag))| {
-                if !(*flag && active[i]) {
+                // A ghost's shape inverse is its source's (`mirror_points`).
+                if !(*flag && active[i]) || i >= real {
                     *flag = false;
                     return;
                 }

@@ -42,8 +42,15 @@ impl Simulation {
 
     /// The zone's counts now.
     pub fn comminuted_summary(&self) -> ComminutedZoneSummary {
+        // The whole body's counts: with mirror planes, the modelled part's times its images.
+        let copies = self.ghosts.symmetry.multiplicity();
         let (particles, border_particles, candidate_searches) = self.comminuted.counts();
-        ComminutedZoneSummary { particles, causes: self.comminuted.conversions, border_particles, candidate_searches }
+        ComminutedZoneSummary {
+            particles: copies * particles,
+            causes: self.comminuted.conversions.scaled(copies),
+            border_particles: copies * border_particles,
+            candidate_searches,
+        }
     }
 
     /// J of particle i, its volume over the initial one, as its material update takes it (and so
@@ -104,6 +111,7 @@ impl Simulation {
         let (volume, x, v_half, b, tiles) =
             (&self.volume, &self.position, &self.velocity, &self.shape_inverse, &self.tiles);
         let (initial_volume, crack_band, strength) = (&self.initial_volume, &self.crack_band, &self.strength_factor);
+        let real = self.ghosts.real;
         let updated: Vec<(MaterialPoint, Option<(Mat3, f64)>)> = zone
             .current()
             .par_iter()
@@ -111,6 +119,10 @@ impl Simulation {
             .map(|(k, &i)| {
                 let i = i as usize;
                 let mut point = points[i];
+                // A ghost takes its source's state (`mirror_points`).
+                if i >= real {
+                    return (point, None);
+                }
                 // A border particle's F from its bonds, as pass 1 forms it.
                 let f = (!point.comminuted).then(|| {
                     let sums = match tiles {
@@ -137,6 +149,9 @@ impl Simulation {
             .collect();
         for (&i, (point, f)) in self.comminuted.current().iter().zip(updated) {
             let i = i as usize;
+            if i >= real {
+                continue;
+            }
             self.material_point[i] = point;
             self.pk1_corrected[i] = Mat3::ZERO;
             self.undamaged[i] = 1.0 - point.damage();
@@ -153,6 +168,7 @@ impl Simulation {
                 None => self.det_f[i] = point.log_volume.exp(),
             }
         }
+        self.mirror_points();
         self.load_current_stresses();
     }
 

@@ -8,12 +8,14 @@
 
 mod bonds;
 mod comminution;
+mod mirror;
 mod readout;
 mod reference_update;
 mod run;
 mod setup;
 mod step;
 
+pub use readout::BodyView;
 pub use run::SETTLING_SAMPLES;
 
 use super::body::{Constraint, Numerics};
@@ -26,8 +28,10 @@ use super::material::{Material, MaterialPoint};
 use super::projectile::{ContactLaw, Projectile};
 use super::reference::ReferencePairs;
 use super::summary::{Deletions, Discretisation, PhaseTimes};
+use super::symmetry::Ghosts;
 use super::tensor::{Mat3, Vec3, scale, sub};
 use super::tiles::PairTiles;
+use mirror::MirrorBonds;
 use std::collections::BTreeMap;
 
 /// A particle faster than this multiple of (c_p + the fastest initial or prescribed speed) means the
@@ -56,6 +60,10 @@ pub enum SetupError {
     Empty,
     #[error("particle {0} has a degenerate neighbourhood (singular shape matrix); raise kappa")]
     DegenerateNeighbourhood(usize),
+    #[error("symmetry planes need [numerics] reference_update = 0: the reference update does not mirror its ghosts")]
+    MirroredReferenceUpdate,
+    #[error("particle {particle} does not lie on the positive side of the symmetry plane {axis} = 0")]
+    BeyondPlane { particle: usize, axis: &'static str },
     #[error(
         "particle {particle}: crack band {width_m:.4e} m exceeds the snap-back limit 2 E G_F / f_t,max^2 = {limit_m:.4e} m; refine the lattice"
     )]
@@ -196,6 +204,14 @@ pub struct Simulation {
     dt: f64,
     first_dt: Option<f64>,
     phase_times: PhaseTimes,
+    /// The mirror planes' ghosts, after the real particles in every per-particle array, and the
+    /// bond weights that follow each other across the planes (`mirror`).
+    ghosts: Ghosts,
+    mirror_bonds: MirrorBonds,
+    /// The distance from a plane within which a particle has a ghost (m).
+    mirror_band: f64,
+    /// The most real particles without a ghost within that band at any step.
+    unmirrored: usize,
 }
 
 impl Simulation {
@@ -213,24 +229,26 @@ impl Simulation {
 
     /// The positions the run started from (m).
     pub fn reference_position(&self) -> &[Vec3] {
-        &self.initial_position
+        &self.initial_position[..self.real()]
     }
 
+    // The per-particle read-outs are the modelled particles'; a mirror plane's ghosts are not
+    // among them (`whole_body` unfolds the images).
     pub fn position(&self) -> &[Vec3] {
-        &self.position
+        &self.position[..self.real()]
     }
 
     pub fn velocity(&self) -> &[Vec3] {
-        &self.velocity
+        &self.velocity[..self.real()]
     }
 
     pub fn mass(&self) -> &[f64] {
-        &self.mass
+        &self.mass[..self.real()]
     }
 
     /// Initial volumes V_i (m^3), those of `reference_position`.
     pub fn initial_volume(&self) -> &[f64] {
-        &self.initial_volume
+        &self.initial_volume[..self.real()]
     }
 
     /// Cauchy stress of particle i in the current frame (Pa, tension positive).
@@ -246,18 +264,18 @@ impl Simulation {
 
     /// Damage D in [0, 1] of every particle; a comminuted or deleted particle counts as fully damaged.
     pub fn damage(&self) -> impl Iterator<Item = f64> + '_ {
-        self.material_point.iter().zip(&self.active).map(|(p, &a)| if a { p.damage() } else { 1.0 })
+        self.material_point[..self.real()].iter().zip(&self.active).map(|(p, &a)| if a { p.damage() } else { 1.0 })
     }
 
     /// Whether each particle is still in the total-Lagrangian continuum (neither comminuted nor
     /// deleted).
     pub fn active(&self) -> &[bool] {
-        &self.active
+        &self.active[..self.real()]
     }
 
     /// Whether each particle is comminuted (an updated-Lagrangian particle of the crushed zone).
     pub fn comminuted(&self) -> &[bool] {
-        self.comminuted.members()
+        &self.comminuted.members()[..self.real()]
     }
 
     /// Whether particle i has been deleted: out of the continuum and not comminuted.
@@ -270,7 +288,7 @@ impl Simulation {
     /// next step's bond update. Nothing happens to a particle already out of the continuum, or
     /// under `comminution = "debris"` beyond its deletion.
     pub fn comminute(&mut self, i: usize) {
-        if self.active[i] {
+        if i < self.real() && self.active[i] {
             self.leave_continuum(i, crate::solver::comminuted::Cause::Separated);
         }
     }
@@ -278,16 +296,17 @@ impl Simulation {
     /// Directed pairs whose bond is cut, by the separation rule or with a deleted particle. The
     /// bonds of a particle converted into the comminuted zone go with it and are not counted: the
     /// zone is a continuum, not a crack, so `separation = "never"` reports none while the nose still
-    /// crushes particles into it.
+    /// crushes particles into it. With mirror planes the whole body's.
     pub fn broken_bonds(&self) -> usize {
-        let member = self.comminuted();
-        (0..self.bonds.len())
+        let member = self.comminuted.members();
+        let cut: usize = (0..self.real())
             .filter(|&i| !member[i])
             .map(|i| {
                 let partners = self.pairs.of(i).partner;
                 self.bonds[i].iter().zip(partners).filter(|&(&s, &j)| s == 0.0 && !member[j as usize]).count()
             })
-            .sum()
+            .sum();
+        self.ghosts.symmetry.multiplicity() * cut
     }
 
     /// The material state of particle i.
@@ -297,7 +316,7 @@ impl Simulation {
 
     /// Unrotated Cauchy stress of every particle (Pa).
     pub fn unrotated_stress(&self) -> impl Iterator<Item = Mat3> + '_ {
-        self.material_point.iter().map(|p| p.stress)
+        self.material_point[..self.real()].iter().map(|p| p.stress)
     }
 
     pub fn deformation_gradient(&self, i: usize) -> Mat3 {

@@ -4,25 +4,31 @@
 use super::Simulation;
 use crate::solver::energy::{EnergyLedger, EnergyPartition};
 use crate::solver::summary::{HistorySample, ProjectileSample};
-use crate::solver::tensor::{Vec3, dot, sub};
+use crate::solver::symmetry::Flip;
+use crate::solver::tensor::{Mat3, Vec3, dot, sub};
 use rayon::prelude::*;
 
 impl Simulation {
+    /// The whole body's: with mirror planes, the modelled part's times its images (docs/MODEL.md §8).
     pub fn kinetic_energy(&self) -> f64 {
-        self.velocity.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * dot(*v, *v)).sum()
+        let real = self.real();
+        self.multiplicity()
+            * self.velocity[..real].iter().zip(&self.mass).map(|(v, m)| 0.5 * m * dot(*v, *v)).sum::<f64>()
     }
 
+    /// The whole body's ledger (with mirror planes, the modelled part's books times its images).
     pub fn energy(&self) -> EnergyLedger {
+        let (real, copies) = (self.real(), self.multiplicity());
         let partition = self.energy_partition();
         EnergyLedger {
             kinetic_j: self.kinetic_energy(),
             projectile_kinetic_j: self.projectile_kinetic_energy(),
             contact_j: partition.contact_j(),
             partition,
-            internal_j: self.material_point.iter().map(|p| p.internal_energy).sum(),
-            viscous_j: self.viscous_energy.iter().sum(),
-            hourglass_j: self.hourglass_energy.iter().sum(),
-            boundary_work_j: self.boundary_work,
+            internal_j: copies * self.material_point[..real].iter().map(|p| p.internal_energy).sum::<f64>(),
+            viscous_j: copies * self.viscous_energy[..real].iter().sum::<f64>(),
+            hourglass_j: copies * self.hourglass_energy[..real].iter().sum::<f64>(),
+            boundary_work_j: copies * self.boundary_work,
             initial_j: self.initial_energy,
         }
     }
@@ -30,7 +36,7 @@ impl Simulation {
     /// The parts of the ledger's terms, summed in particle order.
     fn energy_partition(&self) -> EnergyPartition {
         let mut p = EnergyPartition::default();
-        for (i, point) in self.material_point.iter().enumerate() {
+        for (i, point) in self.material_point[..self.real()].iter().enumerate() {
             // The books are per initial volume (`kinematics::update_material_point`).
             let volume = self.initial_volume[i];
             // A deleted particle keeps the strain energy it had (its internal energy stays booked).
@@ -49,16 +55,21 @@ impl Simulation {
             p.particle_damping_j += c.particle_damping;
             p.particle_friction_j += c.particle_friction;
         }
-        p
+        p.scaled(self.multiplicity())
     }
 
-    /// Σ m v over the particles plus M V of the projectile (kg m/s).
+    /// Σ m v over the particles plus M V of the projectile (kg m/s); with mirror planes the whole
+    /// body's, whose momentum along a plane's normal cancels between the images.
     pub fn momentum(&self) -> Vec3 {
         let mut p = [0.0; 3];
-        for (v, m) in self.velocity.iter().zip(&self.mass) {
+        for (v, m) in self.velocity[..self.real()].iter().zip(&self.mass) {
             for a in 0..3 {
                 p[a] += m * v[a];
             }
+        }
+        p = p.map(|c| self.multiplicity() * c);
+        for a in self.ghosts.symmetry.axes() {
+            p[a] = 0.0;
         }
         if let Some(proj) = &self.projectile {
             for (total, v) in p.iter_mut().zip(proj.body.velocity) {
@@ -70,7 +81,7 @@ impl Simulation {
 
     /// max |x - X| over the body (m).
     pub fn max_displacement(&self) -> f64 {
-        self.position
+        self.position[..self.real()]
             .iter()
             .zip(self.pairs.reference())
             .map(|(x, x0)| {
@@ -125,6 +136,55 @@ impl Simulation {
             momentum_kg_m_s: self.momentum(),
             max_speed_m_s: self.max_speed(),
             projectile: self.projectile(),
+        }
+    }
+}
+
+/// The state of every particle of the whole body, for the metrics and the pictures: with mirror
+/// planes each modelled particle once per image (`Simulation::whole_body`).
+#[derive(Clone, Debug, Default)]
+pub struct BodyView {
+    pub reference_position: Vec<Vec3>,
+    pub position: Vec<Vec3>,
+    pub velocity: Vec<Vec3>,
+    pub mass: Vec<f64>,
+    pub initial_volume: Vec<f64>,
+    /// D in [0, 1]; a comminuted or deleted particle counts as fully damaged.
+    pub damage: Vec<f64>,
+    /// In the total-Lagrangian continuum; comminuted; deleted (neither).
+    pub active: Vec<bool>,
+    pub comminuted: Vec<bool>,
+    pub deleted: Vec<bool>,
+    /// Cauchy stress in the current frame (Pa, tension positive).
+    pub stress: Vec<Mat3>,
+}
+
+impl Simulation {
+    /// The whole body: each particle `(i, flip)` of `images` is the image of modelled particle i
+    /// (`Lattice::images_in`); without images the modelled particles as they are.
+    pub fn whole_body(&self, images: Option<&[(usize, Flip)]>) -> BodyView {
+        let identity: Vec<(usize, Flip)>;
+        let images = match images {
+            Some(images) => images,
+            None => {
+                identity = (0..self.real()).map(|i| (i, Flip::IDENTITY)).collect();
+                &identity
+            }
+        };
+        let damage: Vec<f64> = self.damage().collect();
+        let stress: Vec<Mat3> = (0..self.real()).into_par_iter().map(|i| self.cauchy_stress(i)).collect();
+        let member = self.comminuted();
+        BodyView {
+            reference_position: images.iter().map(|&(i, f)| f.vec(self.initial_position[i])).collect(),
+            position: images.iter().map(|&(i, f)| f.vec(self.position[i])).collect(),
+            velocity: images.iter().map(|&(i, f)| f.vec(self.velocity[i])).collect(),
+            mass: images.iter().map(|&(i, _)| self.mass[i]).collect(),
+            initial_volume: images.iter().map(|&(i, _)| self.initial_volume[i]).collect(),
+            damage: images.iter().map(|&(i, _)| damage[i]).collect(),
+            active: images.iter().map(|&(i, _)| self.active[i]).collect(),
+            comminuted: images.iter().map(|&(i, _)| member[i]).collect(),
+            deleted: images.iter().map(|&(i, _)| self.is_deleted(i)).collect(),
+            stress: images.iter().map(|&(i, f)| f.mat(&stress[i])).collect(),
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::Simulation;
 use crate::solver::body::StopRule;
-use crate::solver::summary::{HistorySample, RunSummary, StopReason};
+use crate::solver::summary::{HistorySample, RunSummary, StopReason, SymmetrySummary};
 use crate::solver::tensor::dot;
 use std::time::Instant;
 
@@ -83,6 +83,7 @@ impl Simulation {
         }
         let wall_time_s = started.elapsed().as_secs_f64();
         let max_relative_energy_error = history.iter().map(|s| s.energy.relative_error()).fold(0.0, f64::max);
+        let copies = self.ghosts.symmetry.multiplicity();
         RunSummary {
             stop_reason,
             steps: self.steps,
@@ -91,8 +92,8 @@ impl Simulation {
             particle_steps_per_s: self.discretisation.particles as f64 * self.steps as f64 / wall_time_s.max(1e-12),
             threads: rayon::current_num_threads(),
             discretisation: self.discretisation,
-            deleted_particles: (0..self.active.len()).filter(|&i| self.is_deleted(i)).count(),
-            deletions: self.deletions,
+            deleted_particles: copies * (0..self.real()).filter(|&i| self.is_deleted(i)).count(),
+            deletions: self.deletions.scaled(copies),
             comminuted: Some(self.comminuted_summary()),
             broken_bonds: self.broken_bonds(),
             reference_updates: self.reference_updates,
@@ -102,6 +103,13 @@ impl Simulation {
             max_relative_energy_error,
             phase_times: self.phase_times,
             history,
+            symmetry: (!self.ghosts.symmetry.is_none()).then(|| SymmetrySummary {
+                planes: self.ghosts.symmetry.names(),
+                multiplicity: copies,
+                modelled_particles: self.real(),
+                ghost_particles: self.ghosts.len(),
+                unmirrored_particles: self.unmirrored,
+            }),
         }
     }
 
@@ -120,7 +128,7 @@ impl Simulation {
         }
         let recent = &history[history.len() - SETTLING_SAMPLES..];
         let free = recent.iter().all(|s| s.projectile.is_some_and(|q| q.contact_force_n == [0.0; 3]));
-        let lowest = self.initial_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
+        let lowest = self.initial_position[..self.real()].iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
         let beyond_rear = p.body.tip[2] < lowest && axial > 0.0;
         let settled = match self.numerics.stop {
             // The summed damage grew by less than 1e-6 of itself over the window.

@@ -3,6 +3,7 @@
 //! the divergence bound, and the forces at t = 0 (docs/MODEL.md §1, §3).
 
 use super::bonds::smallest_support;
+use super::mirror::{self, MirrorBonds};
 use super::reference_update::hourglass_wave_speeds;
 use super::{ContactWork, DETACHED_SUPPORT_FRACTION, ProjectileState, SPEED_BOUND_FACTOR, SetupError, Simulation};
 use crate::solver::body::{Comminution, Separation, Setup};
@@ -21,17 +22,19 @@ use std::collections::BTreeMap;
 
 impl Simulation {
     pub fn new(setup: Setup) -> Result<Simulation, SetupError> {
-        let Setup { body, material, numerics, projectile, collision } = setup;
+        let Setup { mut body, material, numerics, projectile, collision, symmetry } = setup;
         // The concrete's derived constants from the constants as they are now, whoever built it.
         let material = match material {
             Material::Concrete(c) => Material::Concrete(c.with_derived()),
             elastic => elastic,
         };
-        let n = body.position.len();
-        if n == 0 {
+        let real = body.position.len();
+        if real == 0 {
             return Err(SetupError::Empty);
         }
         let kernel = Kernel::new(numerics.kernel, numerics.kappa * body.spacing);
+        let (ghosts, mirror_band) = mirror::ghosts_of(&mut body, symmetry, &numerics, kernel.support())?;
+        let n = body.position.len();
         let neighbours = NeighbourList::build(&body.position, kernel.support());
         let pairs = ReferencePairs::build(&body.position, &neighbours, &kernel);
         let bonds = intact_bonds(&pairs);
@@ -84,15 +87,17 @@ impl Simulation {
             kernel.support(),
         );
         let support_floor = DETACHED_SUPPORT_FRACTION
-            * (0..n)
+            * (0..real)
                 .into_par_iter()
                 .map(|i| smallest_support(&shape_matrix(pairs.of(i), &bonds[i], &body.volume)))
                 .reduce(|| f64::INFINITY, f64::min);
-        let counts = (0..n).map(|i| neighbours.of(i).len());
+        // The modelled particles' (a ghost's pairs are its source's, seen from the other side).
+        let counts = (0..real).map(|i| neighbours.of(i).len());
+        let directed_pairs = neighbours.offsets[real];
         let discretisation = Discretisation {
-            particles: n,
-            directed_pairs: neighbours.partners.len(),
-            mean_neighbours: neighbours.mean_count(),
+            particles: real,
+            directed_pairs,
+            mean_neighbours: directed_pairs as f64 / real as f64,
             min_neighbours: counts.clone().min().unwrap_or(0),
             max_neighbours: counts.max().unwrap_or(0),
             spacing_m: body.spacing,
@@ -140,7 +145,12 @@ impl Simulation {
                 numerics.kernel,
                 kernel.h,
                 numerics.gradient_correction,
-            ),
+            )
+            .with_ghosts(&ghosts),
+            mirror_bonds: MirrorBonds::default(),
+            ghosts,
+            mirror_band,
+            unmirrored: 0,
             row_changed: vec![false; n],
             collision,
             collisions: Collisions::default(),
@@ -182,7 +192,9 @@ impl Simulation {
             first_dt: None,
             phase_times: PhaseTimes::default(),
         };
+        sim.mirror_bonds = MirrorBonds::build(&sim.pairs, &sim.ghosts);
         sim.apply_constraints();
+        sim.mirror_motion();
         sim.velocity_estimate.clone_from(&sim.velocity);
         // Forces at t = 0 (a zero step: no stress increment, no energy).
         sim.compute_stress(0.0);

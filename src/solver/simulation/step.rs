@@ -120,6 +120,7 @@ impl Simulation {
                 }
             }
         }
+        self.mirror_motion();
         // Bonds first: F, the stress and P B of pass 1 and the forces of pass 2 must use the same bond
         // weights, or the booked stress power and the forces' work differ by P ds/dt every step (a
         // first-order energy error that reached 30 % of E0 where crushed particles lose their bonds).
@@ -162,13 +163,20 @@ impl Simulation {
         }
         self.compute_forces(dt);
         if let Some(p) = &mut self.projectile {
-            // Newton's third law, summed in particle order so that the sum is reproducible.
+            // Newton's third law, summed in particle order so that the sum is reproducible. With
+            // mirror planes the rod meets every image of the modelled part: the force along each
+            // plane's normal cancels, and the rest is the part's times their number.
+            let (real, copies) = (self.ghosts.real, self.ghosts.symmetry.multiplicity() as f64);
             let mut total = [0.0; 3];
-            for f in &self.force {
+            for f in &self.force[..real] {
                 for (t, c) in total.iter_mut().zip(f.contact) {
                     *t -= c;
                 }
             }
+            for a in self.ghosts.symmetry.axes() {
+                total[a] = 0.0;
+            }
+            let total = total.map(|t| copies * t);
             p.force = total;
             let kick = scale(half / p.body.mass, total);
             p.body.velocity = [0, 1, 2].map(|a| p.body.velocity[a] + kick[a]);
@@ -191,6 +199,7 @@ impl Simulation {
             }
         }
         self.boundary_force_buffer = old_boundary_forces;
+        self.mirror_motion();
         self.time += dt;
         self.steps += 1;
         Ok(())
@@ -219,6 +228,7 @@ impl Simulation {
         }
         let lanes = self.tiles.as_ref();
         let (strength, dilation, zone) = (&self.strength_factor, &self.dilation, &self.comminuted);
+        let real = self.ghosts.real;
         // Groups of LANES particles in index order, so the groups, and each particle's bits, do not
         // depend on the thread count.
         (
@@ -236,8 +246,9 @@ impl Simulation {
                 let mut inputs = [None; LANES];
                 for (l, input) in inputs.iter_mut().enumerate().take(points.len()) {
                     let i = first + l;
-                    // The current mode's particles are advanced by `update_current_mode`.
-                    if !active[i] || zone.is_current(i) {
+                    // The current mode's particles are advanced by `update_current_mode`, and the
+                    // ghosts take their sources' state (`mirror_points`).
+                    if !active[i] || zone.is_current(i) || i >= real {
                         continue;
                     }
                     let sums = match lanes {
@@ -267,6 +278,7 @@ impl Simulation {
                     (undamaged_out[l], plastic_out[l]) = (1.0 - points[l].damage(), points[l].plastic_strain);
                 }
             });
+        self.mirror_points();
         self.update_current_mode(dt);
     }
 
@@ -298,6 +310,8 @@ impl Simulation {
         self.phase_times.pair_forces_s += (paired - started).as_secs_f64();
         self.collide();
         let contact = self.projectile.map(|p| (p, contact_box(&p)));
+        // The rod meets the real particles; their images meet it in the mirrored part.
+        let real = self.ghosts.real;
         let (v_half, mass, x, v_est) = (&self.velocity, &self.mass, &self.position, &self.velocity_estimate);
         (
             &mut self.force,
@@ -311,7 +325,7 @@ impl Simulation {
             .for_each(|(i, (force, new, e_visc, e_hg, e_contact))| {
                 let mut relative_drift = scale(dt, v_half[i]);
                 if let Some((p, (lower, upper))) = &contact {
-                    if (0..3).all(|a| x[i][a] >= lower[a] && x[i][a] <= upper[a]) {
+                    if i < real && (0..3).all(|a| x[i][a] >= lower[a] && x[i][a] <= upper[a]) {
                         let surface = p.body.shape.surface_point(p.body.tip, p.body.axis, x[i]);
                         (new.contact, new.contact_friction) =
                             p.contact.force_parts(surface, mass[i], sub(v_est[i], p.velocity_estimate));
@@ -340,6 +354,7 @@ impl Simulation {
                 e_contact.rod_friction += work(force.contact_friction, new.contact_friction, relative_drift);
             });
         std::mem::swap(&mut self.force, &mut self.new_force);
+        self.mirror_forces();
         self.phase_times.contact_s += paired.elapsed().as_secs_f64();
     }
 
