@@ -325,7 +325,9 @@ impl Campaign {
                 None => format!("the first job's scene ([set], the first value of each axis and sample point 0): {e}"),
             }));
         }
-        for (section, key, values) in &axes {
+        // A grid value goes with the first value of every other axis; the zip's k-th values go
+        // together (a spacing with the block size it divides).
+        for (section, key, values) in axes.iter().filter(|(section, _, _)| *section == "grid") {
             for value in values.iter().skip(1) {
                 let mut scene = reference.clone();
                 set_path(&mut scene, &scene_key(key), value.clone())
@@ -333,6 +335,19 @@ impl Campaign {
                 check_scene(&scene, path)
                     .map_err(|e| bad(format!("[{section}] {key:?} = {value}: not a valid scene value: {e}")))?;
             }
+        }
+        let zip_len = file.zip.values().map(Vec::len).max().unwrap_or(0);
+        for k in 1..zip_len {
+            let mut scene = reference.clone();
+            for (key, values) in &file.zip {
+                set_path(&mut scene, &scene_key(key), values[k].clone())
+                    .map_err(|e| bad(format!("[zip] {key:?}: {e}")))?;
+            }
+            check_scene(&scene, path).map_err(|e| {
+                let entry: Vec<String> =
+                    file.zip.iter().map(|(key, values)| format!("{key:?} = {}", values[k])).collect();
+                bad(format!("[zip] entry {k} ({}): not a valid scene: {e}", entry.join(", ")))
+            })?;
         }
         if let Some(sample) = &sample {
             check_sample_points(sample, &reference, path).map_err(bad)?;

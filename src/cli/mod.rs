@@ -5,6 +5,7 @@ mod export;
 mod fields;
 mod plan;
 mod report;
+mod resolution;
 mod resume;
 mod run_flags;
 mod simulate;
@@ -52,6 +53,9 @@ enum Command {
     Validate(validate::Args),
     /// Speed against error of a campaign that varies spacing, time step and kernel, into a Markdown file.
     Convergence(convergence::Args),
+    /// A resolution study of a rod's perforation: V_r, the tunnelling force, the energy partition
+    /// and the cost per spacing, and V_r extrapolated to zero spacing (into docs/VALIDATION.md)
+    Resolution(resolution::Args),
 }
 
 /// Every command's exit codes, as `--help` prints them (README.md "Exit codes" quotes it).
@@ -101,6 +105,7 @@ pub fn main() -> ExitCode {
         Command::Report(args) => report::run(args),
         Command::Validate(args) => validate::run(args),
         Command::Convergence(args) => convergence::run(args),
+        Command::Resolution(args) => resolution::run(args),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

@@ -49,8 +49,16 @@ pub fn run(args: Args) -> Result<Outcome> {
     crate::run::interrupt::install().context("cannot install the signal handlers")?;
     let out = args.out.unwrap_or_else(|| Path::new("results").join(&scene.name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create output directory {}", out.display()))?;
+    let mirrored = match scene.symmetry.multiplicity() {
+        1 => String::new(),
+        m => format!(
+            " modelled (symmetry planes {}; the whole body has {})",
+            scene.symmetry.names().join(", "),
+            m * scene.lattice.len()
+        ),
+    };
     eprintln!(
-        "{}: {} particles, end time {:e} s; job {}",
+        "{}: {} particles{mirrored}, end time {:e} s; job {}",
         scene.name,
         scene.lattice.len(),
         scene.numerics.end_time,

@@ -12,6 +12,7 @@ pub mod markdown;
 pub mod parquet;
 pub mod plot;
 pub mod report;
+pub mod resolution;
 pub mod summary;
 pub mod validation;
 pub mod vtk;

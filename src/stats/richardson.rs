@@ -55,6 +55,15 @@ pub fn extrapolate(points: [(f64, f64); 3]) -> Result<Richardson, String> {
     Err(format!("the order iteration did not settle in {MAX_ITERATIONS} steps (p = {order:.4})"))
 }
 
+/// Celik et al.'s (2008) safety factor on the grid convergence index for three or more grids.
+pub const SAFETY_FACTOR: f64 = 1.25;
+
+/// The grid convergence index of the finest value f1, as an absolute uncertainty of `r`'s value at
+/// zero spacing: F_s |f2 - f1| / (r21^p - 1) (Celik et al. 2008, step 5, times |f1|).
+pub fn uncertainty(r: &Richardson, f1: f64, f2: f64) -> f64 {
+    SAFETY_FACTOR * (f2 - f1).abs() / (r.ratio.powf(r.order) - 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,6 +87,18 @@ mod tests {
         let r = extrapolate([0.25, 2.5 / 7.0, 0.5].map(|h| (h, f(h)))).unwrap();
         assert!((r.order - 1.3).abs() < 1e-9, "{r:?}");
         assert!((r.extrapolated - 480.0).abs() < 1e-9, "{r:?}");
+    }
+
+    #[test]
+    fn the_uncertainty_band_of_a_power_law_holds_its_limit_with_the_safety_factor_to_spare() {
+        // f = 3 + 0.7 h^1.6: the finest value's error against the limit is exactly the estimate
+        // |f2 - f1| / (r^p - 1), so the index is 1.25 times the true error.
+        let f = |h: f64| 3.0 + 0.7 * h.powf(1.6);
+        let hs = [0.25, 0.25 * 2f64.sqrt(), 0.5];
+        let r = extrapolate(hs.map(|h| (h, f(h)))).unwrap();
+        let u = uncertainty(&r, f(hs[0]), f(hs[1]));
+        let error = f(hs[0]) - 3.0;
+        assert!((u - 1.25 * error).abs() < 1e-10 * error, "{u} against 1.25 x {error}");
     }
 
     #[test]

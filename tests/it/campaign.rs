@@ -135,6 +135,11 @@ fn shipped_campaigns_plan() {
         ("campaigns/examples/smoke.toml", "3 field x 2 replicates = 6 jobs"),
         ("campaigns/examples/paper.toml", "5 field x 10 replicates + the null group, 10 packings a point = 60 jobs"),
         ("campaigns/examples/sample-lhs.toml", "2 field x 6 lhs points x 1 replicates = 12 jobs"),
+        // Zipped spacings with the block sizes they divide, each pair valid only together.
+        (
+            "campaigns/validation/hanchak1992-quarter-resolution.toml",
+            "8 zip points (block.size_m, block.spacing_m, numerics.end_time_s, projectile.speed_m_s) x 1 replicates = 8 jobs",
+        ),
     ] {
         let p = plan::expand(&Campaign::load(&repo_path(file)).unwrap()).unwrap();
         assert_eq!(p.description, description, "{file}");

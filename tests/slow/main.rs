@@ -13,3 +13,4 @@ mod compression;
 mod contact;
 mod convergence;
 mod metrics;
+mod symmetry;
