@@ -205,25 +205,41 @@ pub fn write_resolution(dir: &Path, markdown: &Path, picture: &Path, picture_lin
         let mut limit = None;
         if finest.len() == 3 {
             let points = [0, 1, 2].map(|i| (finest[i].spacing_m, finest[i].residual_m_s));
+            let _ = write!(
+                md,
+                "\nV_r changes by {:+.1} and {:+.1} m/s from {:.2} to {:.2} to {:.2} mm. ",
+                points[1].1 - points[2].1,
+                points[0].1 - points[1].1,
+                1e3 * points[2].0,
+                1e3 * points[1].0,
+                1e3 * points[0].0
+            );
             match richardson::extrapolate(points) {
                 Ok(r) => {
                     let u = richardson::uncertainty(&r, points[0].1, points[1].1);
+                    // A residual velocity lies between 0 (the rod stops) and the striking velocity.
+                    let admissible = (0.0..=speed).contains(&r.extrapolated);
                     let _ = writeln!(
                         md,
-                        "\nV_r at zero spacing (Richardson, from {:.2}, {:.2} and {:.2} mm): **{:.1} ± {:.1} m/s**, observed \
-                         order p = {:.2}; the finest run is {:+.1} m/s from it.\n",
-                        1e3 * points[0].0,
-                        1e3 * points[1].0,
-                        1e3 * points[2].0,
+                        "Richardson: observed order p = {:.2}, V_r at zero spacing **{:.1} ± {:.1} m/s** (grid convergence \
+                         index); the finest run is {:+.1} m/s from it.{}\n",
+                        r.order,
                         r.extrapolated,
                         u,
-                        r.order,
-                        points[0].1 - r.extrapolated
+                        points[0].1 - r.extrapolated,
+                        if admissible {
+                            ""
+                        } else {
+                            " Not a residual velocity (outside 0 to the striking velocity): the three spacings are not in \
+                             the asymptotic range, and the estimate is not drawn."
+                        }
                     );
-                    limit = Some((r.extrapolated, u));
+                    if admissible {
+                        limit = Some((r.extrapolated, u));
+                    }
                 }
                 Err(why) => {
-                    let _ = writeln!(md, "\nNo Richardson estimate of V_r from the three finest spacings: {why}.\n");
+                    let _ = writeln!(md, "No Richardson estimate from the three finest spacings: {why}.\n");
                 }
             }
         } else {
