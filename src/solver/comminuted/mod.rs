@@ -180,9 +180,9 @@ impl ComminutedZone {
     }
 
     /// Each ghost comminuted where its source is (the caller has taken it out of the continuum).
-    pub fn mirror_members(&mut self, real: usize) {
+    pub fn mirror_members(&mut self) {
         for (k, &(source, _)) in self.images.iter().enumerate() {
-            let (g, member) = (real + k, self.member[source as usize]);
+            let (g, member) = (self.real + k, self.member[source as usize]);
             if self.member[g] != member {
                 self.member[g] = member;
                 self.border[g] &= !member;

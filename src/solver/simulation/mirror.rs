@@ -146,7 +146,6 @@ impl Simulation {
         if self.ghosts.is_empty() {
             return;
         }
-        let real = self.real();
         for (g, s, f) in self.ghosts.iter() {
             let mut point = self.material_point[s];
             point.stress = f.mat(&point.stress);
@@ -161,7 +160,7 @@ impl Simulation {
             self.active[g] = self.active[s];
             self.loose[g] = self.loose[s];
         }
-        self.comminuted.mirror_members(real);
+        self.comminuted.mirror_members();
     }
 
     /// The ghosts' forces from their sources': the kicks then move them as their images.
