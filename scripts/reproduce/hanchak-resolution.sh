@@ -16,4 +16,4 @@ mkdir -p "$out"
 # One shard a job, so that each job's peak memory is its own process's.
 seq 0 $((jobs - 1)) | xargs -P 2 -I{} sh -c \
   "/usr/bin/time -f '{} %M' -a -o '$out/peak-rss-kib.txt' target/release/heterosph submit '$campaign' --out '$out' --threads 1 --shard {}/$jobs > '$out/shard-{}.log' 2>&1"
-target/release/heterosph resolution "$out" --write docs/VALIDATION.md --plot docs/images/hanchak-resolution.png
+target/release/heterosph resolution "$out" --out docs/VALIDATION.md --picture docs/images/hanchak-resolution.png
