@@ -88,12 +88,14 @@ pub struct Ghosts {
     pub real: usize,
     pub source: Vec<u32>,
     pub flip: Vec<Flip>,
+    /// Each reflection's ghosts, contiguous and ascending by source: (flip, first, end).
+    groups: Vec<(Flip, usize, usize)>,
 }
 
 impl Ghosts {
     /// No planes, no ghosts.
     pub fn none(real: usize) -> Ghosts {
-        Ghosts { symmetry: Symmetry::NONE, real, source: Vec::new(), flip: Vec::new() }
+        Ghosts { symmetry: Symmetry::NONE, real, source: Vec::new(), flip: Vec::new(), groups: Vec::new() }
     }
 
     /// The ghosts of the particles at `position` (all on the planes' positive sides): for every
@@ -103,12 +105,14 @@ impl Ghosts {
         let mut ghosts = Ghosts::none(position.len());
         ghosts.symmetry = symmetry;
         for flip in symmetry.reflections().into_iter().skip(1) {
+            let first = ghosts.source.len();
             for (i, x) in position.iter().enumerate() {
                 if (0..2).all(|a| flip.0[a] > 0.0 || x[a].abs() < band) {
                     ghosts.source.push(i as u32);
                     ghosts.flip.push(flip);
                 }
             }
+            ghosts.groups.push((flip, first, ghosts.source.len()));
         }
         ghosts
     }
@@ -137,9 +141,7 @@ impl Ghosts {
         if flip == Flip::IDENTITY {
             return Some(i);
         }
-        // The ghosts of one reflection are contiguous and ascend by source.
-        let start = self.flip.iter().position(|f| *f == flip)?;
-        let end = start + self.flip[start..].iter().take_while(|f| **f == flip).count();
+        let &(_, start, end) = self.groups.iter().find(|(f, _, _)| *f == flip)?;
         self.source[start..end].binary_search(&(i as u32)).ok().map(|k| self.real + start + k)
     }
 }

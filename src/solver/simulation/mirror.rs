@@ -128,13 +128,12 @@ impl Simulation {
                 *g = f.vec(sources[s as usize]);
             });
         }
-        let band = self.mirror_band;
-        let axes: Vec<usize> = ghosts.symmetry.axes().collect();
+        let (band, symmetry) = (self.mirror_band, ghosts.symmetry);
         let unmirrored = (0..real)
             .into_par_iter()
             .filter(|&i| {
                 let (x, x0) = (self.position[i], self.initial_position[i]);
-                axes.iter().any(|&a| x0[a].abs() >= band && x[a].abs() < band)
+                symmetry.axes().any(|a| x0[a].abs() >= band && x[a].abs() < band)
             })
             .count();
         self.unmirrored = self.unmirrored.max(unmirrored);
