@@ -264,10 +264,7 @@ pub fn write_convergence(dir: &Path, markdown: &Path, picture: &Path, picture_li
         .filter(|s| !s.points.is_empty())
         .collect();
     if !drawn.is_empty() {
-        if let Some(parent) = picture.parent() {
-            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-        }
-        crate::campaign::store::write_atomically_with(picture, |tmp| {
+        plot::write_picture(picture, |tmp| {
             plot::log_log_chart(
                 tmp,
                 PLOT_SIZE,

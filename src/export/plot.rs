@@ -37,6 +37,14 @@ pub fn series_colour(k: usize) -> RGBColor {
     SERIES[k % SERIES.len()]
 }
 
+/// Writes the picture `draw` makes into `path`, atomically, creating its directory first.
+pub fn write_picture(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| anyhow!("cannot create {}: {e}", parent.display()))?;
+    }
+    crate::campaign::store::write_atomically_with(path, draw)
+}
+
 /// Registers the embedded font as "sans-serif" (once per process).
 fn font() -> Result<()> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();

@@ -267,10 +267,7 @@ pub fn write_resolution(dir: &Path, markdown: &Path, picture: &Path, picture_lin
         }
         md += "\n";
     }
-    if let Some(parent) = picture.parent() {
-        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-    }
-    crate::campaign::store::write_atomically_with(picture, |tmp| {
+    plot::write_picture(picture, |tmp| {
         plot::xy_chart(
             tmp,
             PLOT_SIZE,

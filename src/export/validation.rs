@@ -379,10 +379,7 @@ pub fn write_validation(
             });
         }
     }
-    if let Some(parent) = picture.parent() {
-        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-    }
-    crate::campaign::store::write_atomically_with(picture, |tmp| {
+    plot::write_picture(picture, |tmp| {
         plot::xy_chart(
             tmp,
             PLOT_SIZE,
