@@ -6,6 +6,12 @@
 //! p-values, and the difference of the means with its Welch 95 % interval. Pure functions; no I/O.
 
 pub mod ballistic;
+pub mod equivalence;
+pub mod ks;
+pub mod multiplicity;
+pub mod paired;
+pub mod power;
+pub mod prediction;
 pub mod richardson;
 
 use crate::campaign::spec::NULL_FIELD;
