@@ -22,6 +22,7 @@ mod shard;
 mod slurm;
 mod stability;
 mod stats;
+mod stats_reference;
 mod stop_rule;
 mod support;
 mod symmetry;
