@@ -21,8 +21,10 @@ pub enum JobStatus {
 /// The version this build writes and reads. 1: the campaign pool's records before the version
 /// existed (no `schema_version`, failures as free text); 2: the one record, with `build` and the
 /// typed `failure`; 3: the metrics' `cracks`, the measures of the paper's crack claims; 4: the
-/// summary's `comminuted`, the comminuted zone's counts.
-pub const SCHEMA_VERSION: u64 = 4;
+/// summary's `comminuted`, the comminuted zone's counts; 5: the angular spectrum's
+/// `fourfold_amplitude_1` in place of the 4-fold share, and both symmetry measures sampled at the
+/// particles' positions rather than the lattice's sites.
+pub const SCHEMA_VERSION: u64 = 5;
 
 /// The code a record came from: the commit the binary was built from and whether the tree differed
 /// from it (`build.rs`); "unknown" / null outside a git checkout.
@@ -194,12 +196,18 @@ pub fn parse(text: &str) -> Result<RunRecord, String> {
             upgrade_from_1(&mut value)?;
             upgrade_from_2(&mut value);
             upgrade_from_3(&mut value);
+            upgrade_from_4(&mut value);
         }
         2 => {
             upgrade_from_2(&mut value);
             upgrade_from_3(&mut value);
+            upgrade_from_4(&mut value);
         }
-        3 => upgrade_from_3(&mut value),
+        3 => {
+            upgrade_from_3(&mut value);
+            upgrade_from_4(&mut value);
+        }
+        4 => upgrade_from_4(&mut value),
         SCHEMA_VERSION => {}
         v => {
             return Err(format!(
@@ -282,6 +290,20 @@ fn upgrade_from_3(value: &mut serde_json::Value) {
     if let Some(serde_json::Value::Object(summary)) = object.get_mut("summary") {
         summary.entry("comminuted").or_insert(serde_json::Value::Null);
     }
+    object.insert("schema_version".into(), serde_json::json!(4));
+}
+
+/// Version 4 to 5: the 4-fold amplitude was not measured, so it is none (null, read as NaN); the
+/// 4-fold share it replaces is dropped. The symmetry indices read as they are: they were sampled at
+/// the lattice's sites, which on the regular lattice are the particles' positions.
+fn upgrade_from_4(value: &mut serde_json::Value) {
+    let object = value.as_object_mut().expect("checked to be an object");
+    if let Some(serde_json::Value::Object(spectrum)) =
+        object.get_mut("metrics").and_then(|m| m.get_mut("angular_spectrum"))
+    {
+        spectrum.remove("fourfold_fraction_1");
+        spectrum.entry("fourfold_amplitude_1").or_insert(serde_json::Value::Null);
+    }
     object.insert("schema_version".into(), serde_json::json!(SCHEMA_VERSION));
 }
 
@@ -320,5 +342,8 @@ fn coarse_index_from_1(object: &serde_json::Map<String, serde_json::Value>) -> O
     let diameter = scene.pointer("/projectile/diameter_m")?.as_f64()?;
     let spacing = scene.pointer("/block/spacing_m")?.as_f64()?;
     let [nx, ny, nz] = counts[..] else { return None };
-    Some(crate::metrics::coarse_asymmetry_index([nx, ny, nz], &damage, 0.5 * diameter / spacing))
+    // Version 1 knew only the regular lattice: its particles sat on the sites.
+    let lattice = crate::scene::Lattice { origin: [0.0; 3], counts: [nx, ny, nz], spacing: 1.0 };
+    let sites: Vec<_> = (0..lattice.len()).map(|i| lattice.position(lattice.cell(i))).collect();
+    Some(crate::metrics::coarse_asymmetry_index(&lattice, &sites, &damage, 0.5 * diameter / spacing))
 }

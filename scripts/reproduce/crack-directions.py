@@ -8,8 +8,8 @@ six rod diameters from the axis, counter-clockwise from +x), and from it
 - the 4-fold pattern's orientation: the phase of the profile's k = 4 Fourier mode over 4, in [0, 90)
   degrees; 0 puts the arms along the block's edges (and a regular lattice's axes), 45 along its
   diagonals;
-- the k = 4 mode's amplitude over the profile's mean: how strongly the damage keeps to that cross;
-- the share of the profile's power in the modes k = 0 mod 4 (`fourfold_fraction_1`);
+- the k = 4 mode's amplitude over the profile's mean: how strongly the damage keeps to that cross
+  (the record's `fourfold_amplitude_1` from schema version 5, recomputed here for older records);
 - the strongest bins, in degrees.
 
 Usage: scripts/reproduce/crack-directions.py RESULT.json [RESULT.json ...]   (standard library only)"""
@@ -19,7 +19,7 @@ import sys
 
 
 def main():
-    print("run | V_r (m/s) | 4-fold orientation (deg) | k=4 amplitude / mean | 4-fold power share | strongest bins (deg)")
+    print("run | V_r (m/s) | 4-fold orientation (deg) | k=4 amplitude / mean | strongest bins (deg)")
     for path in sys.argv[1:]:
         result = json.load(open(path))
         metrics = result["metrics"]
@@ -36,8 +36,7 @@ def main():
         angles = ", ".join(f"{(b + 0.5) * 360 / bins:.0f}" for b in sorted(strongest))
         v_r = metrics["projectile"]["residual_velocity_m_s"]
         print(
-            f"{path} | {v_r:.1f} | {orientation:.1f} | {amplitude:.3f} | "
-            f"{spectrum['fourfold_fraction_1']:.3f} | {angles}"
+            f"{path} | {v_r:.1f} | {orientation:.1f} | {amplitude:.3f} | {angles}"
         )
 
 

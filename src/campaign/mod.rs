@@ -1,7 +1,8 @@
-//! Campaigns: the campaign file (`spec`) and its drawn parameter points (`sample`), its expansion into
+//! Campaigns: the campaign file (`spec`), its declared analysis (`analysis`) and its drawn parameter points (`sample`), its expansion into
 //! jobs with stable ids (`plan`), the slices of a plan that shards run (`shard`), and the results
 //! directory that makes finished jobs durable and resumable (`store`). Does not run physics.
 
+pub mod analysis;
 pub mod plan;
 pub mod sample;
 pub mod shard;

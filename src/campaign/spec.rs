@@ -41,6 +41,9 @@ pub struct CampaignFile {
     pub sample: Option<SampleFile>,
     /// The discretisation's own noise as a group of its own: the homogeneous material on jittered packings.
     pub null: Option<NullFile>,
+    /// How the statistics judge the groups, declared before the runs; not part of the job key.
+    #[serde(default)]
+    pub analysis: super::analysis::AnalysisFile,
 }
 
 /// The `[null]` section: `packings` jittered packings of the homogeneous material at every point of
@@ -66,8 +69,7 @@ pub struct Null {
     pub fields_on_packings: bool,
 }
 
-/// The field name of the null group's jobs.
-pub const NULL_FIELD: &str = "null";
+pub use crate::stats::NULL_FIELD;
 
 /// The `[output]` section: which jobs write ParaView frames, and how often.
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
@@ -217,6 +219,7 @@ pub struct Campaign {
     pub output: Output,
     pub sample: Option<Sample>,
     pub null: Option<Null>,
+    pub analysis: crate::stats::analysis::Analysis,
 }
 
 /// Scene key paths: "field" is the heterogeneity's field type.
@@ -353,6 +356,7 @@ impl Campaign {
             check_sample_points(sample, &reference, path).map_err(bad)?;
         }
         let null = file.null.as_ref().map(|n| validate_null(n, &file)).transpose().map_err(bad)?;
+        let analysis = super::analysis::validate(&file.analysis, &file, null.is_some()).map_err(bad)?;
         Ok(Campaign {
             name: file.name.clone(),
             path: path.into(),
@@ -367,6 +371,7 @@ impl Campaign {
             output,
             sample,
             null,
+            analysis,
         })
     }
 }

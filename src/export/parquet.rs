@@ -1,9 +1,10 @@
 //! The campaign tables as Parquet (polars, zstd): summary.parquet (one row per job), stats.parquet
-//! (one row per group x metric) and histories.parquet (long format: one row per job and sample).
+//! (one row per group x metric), claims.parquet (one row per claim x point x field type) and
+//! histories.parquet (long format: one row per job and sample).
 //! The only place polars appears.
 
+use super::stats_table::{Table, Values};
 use super::summary::{Row, metric_names};
-use crate::stats::MetricStats;
 use anyhow::{Context, Result};
 use polars::prelude::{Column, DataFrame, ParquetCompression, ParquetWriter};
 use std::path::Path;
@@ -72,39 +73,18 @@ pub fn write_summary(path: &Path, rows: &[Row]) -> Result<()> {
     write(path, DataFrame::new_infer_height(columns)?)
 }
 
-pub fn write_stats(path: &Path, stats: &[MetricStats]) -> Result<()> {
-    let mut columns = vec![
-        text("field", stats.iter().map(|s| s.field.clone())),
-        text("point", stats.iter().map(|s| s.point.clone())),
-        text("metric", stats.iter().map(|s| s.metric.clone())),
-        Column::new("n".into(), stats.iter().map(|s| s.n as u64).collect::<Vec<u64>>()),
-        numbers("mean", stats.iter().map(|s| s.mean)),
-        numbers("std", stats.iter().map(|s| s.std)),
-        numbers("ci95_lo", stats.iter().map(|s| s.ci95_lo)),
-        numbers("ci95_hi", stats.iter().map(|s| s.ci95_hi)),
-        numbers("p05", stats.iter().map(|s| s.p05)),
-        numbers("p50", stats.iter().map(|s| s.p50)),
-        numbers("p95", stats.iter().map(|s| s.p95)),
-        Column::new("mann_whitney_p".into(), stats.iter().map(|s| s.mann_whitney_p).collect::<Vec<Option<f64>>>()),
-        Column::new("ks_p".into(), stats.iter().map(|s| s.ks_p).collect::<Vec<Option<f64>>>()),
-    ];
-    let optional = |name: &str, value: &dyn Fn(&MetricStats) -> Option<f64>| {
-        Column::new(name.into(), stats.iter().map(value).collect::<Vec<Option<f64>>>())
-    };
-    columns.extend([
-        optional("effect_vs_homogeneous", &|s| s.effect_vs_homogeneous.map(|e| e.difference)),
-        optional("effect_vs_homogeneous_ci95_lo", &|s| s.effect_vs_homogeneous.map(|e| e.ci95_lo)),
-        optional("effect_vs_homogeneous_ci95_hi", &|s| s.effect_vs_homogeneous.map(|e| e.ci95_hi)),
-        optional("null_mann_whitney_p", &|s| s.null_mann_whitney_p),
-        optional("null_ks_p", &|s| s.null_ks_p),
-        optional("effect_vs_null", &|s| s.effect_vs_null.map(|e| e.difference)),
-        optional("effect_vs_null_ci95_lo", &|s| s.effect_vs_null.map(|e| e.ci95_lo)),
-        optional("effect_vs_null_ci95_hi", &|s| s.effect_vs_null.map(|e| e.ci95_hi)),
-        Column::new(
-            "beyond_null_noise".into(),
-            stats.iter().map(|s| s.effect_vs_null.map(|e| e.significant())).collect::<Vec<Option<bool>>>(),
-        ),
-    ]);
+/// A statistics table (`stats_table`: stats or claims) as Parquet, none as null.
+pub fn write_table(path: &Path, table: &Table) -> Result<()> {
+    let columns = table
+        .iter()
+        .map(|(name, values)| match values {
+            Values::Text(v) => Column::new(name.into(), v.clone()),
+            Values::Number(v) => Column::new(name.into(), v.clone()),
+            Values::Optional(v) => Column::new(name.into(), v.clone()),
+            Values::Count(v) => Column::new(name.into(), v.clone()),
+            Values::Flag(v) => Column::new(name.into(), v.clone()),
+        })
+        .collect();
     write(path, DataFrame::new_infer_height(columns)?)
 }
 

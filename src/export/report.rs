@@ -287,20 +287,29 @@ pub fn write_report(dir: &Path) -> Result<Vec<Picture>> {
         pictures.push(mass);
     }
 
-    let markdown = report_markdown(&plan.campaign, &plan.description, &rows, plan.jobs.len(), &pictures);
+    let analysis = crate::campaign::analysis::of_results(dir)?;
+    let stats = summary::statistics(&rows, &analysis);
+    let markdown = report_markdown(&plan.campaign, &plan.description, &rows, &stats, plan.jobs.len(), &pictures);
     write_atomically(&out.join("report.md"), markdown.as_bytes())?;
     Ok(pictures)
 }
 
 /// A number in a table: four significant digits, exponent form outside [1e-3, 1e5).
-fn number(v: f64) -> String {
+pub(super) fn number(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
     }
     if v == 0.0 || (1e-3..1e5).contains(&v.abs()) { format!("{:.4}", v) } else { format!("{v:.3e}") }
 }
 
-fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usize, pictures: &[Picture]) -> String {
+fn report_markdown(
+    campaign: &str,
+    description: &str,
+    rows: &[Row],
+    stats: &crate::stats::Statistics,
+    planned: usize,
+    pictures: &[Picture],
+) -> String {
     let failed: Vec<&Row> = rows.iter().filter(|r| r.status != "ok").collect();
     let mut md = format!("# Campaign report: {campaign}\n\n");
     let _ = writeln!(
@@ -315,40 +324,8 @@ fn report_markdown(campaign: &str, description: &str, rows: &[Row], planned: usi
     for p in pictures {
         let _ = writeln!(md, "## {}\n\n![{}]({})\n\n*{}*\n", p.title, p.title, p.file, p.caption);
     }
-    md += "## Statistics\n\nPer field type (and parameter point) and metric: the mean with its Student-t 95 % interval, \
-           the 5/50/95 % quantiles, and p-values against the homogeneous jobs of the same point (Mann-Whitney U, \
-           two-sample Kolmogorov-Smirnov). Where the campaign has a null group (`[null]`: the homogeneous material \
-           on jittered packings, the discretisation's own noise), the same against it, and the difference of the \
-           means with its Welch 95 % interval: *beyond noise* where that interval excludes zero.\n\n";
-    md += "| field | point | metric | n | mean | std | ci95 lo | ci95 hi | p05 | p50 | p95 | MW p | KS p | null MW p | null KS p | mean - null (95 %) | beyond noise |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    let p = |v: Option<f64>| v.map_or("".into(), number);
-    for s in summary::statistics(rows) {
-        let effect = s.effect_vs_null.map_or(String::new(), |e| {
-            format!("{} ({} to {})", number(e.difference), number(e.ci95_lo), number(e.ci95_hi))
-        });
-        let beyond = s.effect_vs_null.map_or("", |e| if e.significant() { "yes" } else { "no" });
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {effect} | {beyond} |",
-            s.field,
-            s.point,
-            s.metric,
-            s.n,
-            number(s.mean),
-            number(s.std),
-            number(s.ci95_lo),
-            number(s.ci95_hi),
-            number(s.p05),
-            number(s.p50),
-            number(s.p95),
-            p(s.mann_whitney_p),
-            p(s.ks_p),
-            p(s.null_mann_whitney_p),
-            p(s.null_ks_p),
-        );
-    }
-    md += "\n## Jobs\n\n| # | job id | field | point | replicate | seed | status | outcome | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
+    md += &super::report_stats::markdown(stats);
+    md += "## Jobs\n\n| # | job id | field | point | replicate | seed | status | outcome | V_r (m/s) | damaged fraction | asymmetry A | reason |\n";
     md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in rows {
         let _ = writeln!(

@@ -7,47 +7,17 @@ use super::csv_text::csv_text;
 use crate::campaign::spec::NULL_FIELD;
 use crate::campaign::store::JobStatus;
 use crate::campaign::{Job, Plan};
-use crate::metrics::Metrics;
 use crate::metrics::{CRACKED_DAMAGE, cracks};
 use crate::record::RunRecord;
 use crate::scene::Scene;
 use crate::solver::RunSummary;
-use crate::stats::{self, MetricStats, Outcome};
+use crate::stats::analysis::Analysis;
+use crate::stats::{self, Outcome, Statistics};
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// A metric's value in a record: its metrics and the solver's summary.
-type MetricOf = fn(&Metrics, &RunSummary) -> f64;
-
-/// The metrics a summary row carries: column name and where the record holds it. A run without a
-/// projectile, or one still inside at the end time, has no residual velocity: NaN.
-pub const METRICS: [(&str, MetricOf); 13] = [
-    ("residual_velocity_m_s", |m, _| m.projectile.map_or(f64::NAN, |p| p.residual_velocity_m_s)),
-    ("damaged_fraction_1", |m, _| m.damage.damaged_fraction_1),
-    ("mean_damage_1", |m, _| m.damage.mean_damage_1),
-    ("front_crater_area_m2", |m, _| m.damage.front_crater_area_m2),
-    ("rear_spall_area_m2", |m, _| m.damage.rear_spall_area_m2),
-    ("crack_count_1", |m, _| m.damage.crack_count as f64),
-    ("asymmetry_index_1", |m, _| m.symmetry.asymmetry_index),
-    ("coarse_asymmetry_index_1", |m, _| m.coarse_asymmetry_index),
-    ("fourfold_fraction_1", |m, _| m.angular_spectrum.as_ref().map_or(f64::NAN, |a| a.fourfold_fraction_1)),
-    ("energy_error_1", |_, s| s.max_relative_energy_error),
-    ("major_crack_count_1", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.major_crack_count as f64)),
-    ("major_crack_area_m2", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.major_crack_area_m2)),
-    ("interface_share_1", |m, _| m.cracks.as_ref().map_or(f64::NAN, |c| c.interface_share_1)),
-];
-
-/// Metrics a row carries beside `METRICS`, measured against the null group of its point
-/// (`null_interface_shares`): the share of the null runs' cracks on this job's field interfaces (the
-/// share expected if the cracks ignored the field), and the job's own share less it. NaN for a job
-/// without interfaces or a point without a null group.
-pub const NULL_METRICS: [&str; 2] = ["null_interface_share_1", "interface_excess_1"];
-
-/// Every metric column of a row, in order.
-pub fn metric_names() -> impl Iterator<Item = &'static str> {
-    METRICS.iter().map(|(n, _)| *n).chain(NULL_METRICS)
-}
+pub use crate::metrics::columns::{METRICS, NULL_METRICS, metric_names};
 
 /// One job's row.
 pub struct Row {
@@ -68,6 +38,9 @@ pub struct Row {
     /// The simulation this row's result is (`plan::simulation_id`): jobs of equal physics share it,
     /// whichever shard ran them and whether or not one committed the other's result.
     pub simulation: String,
+    /// The packing the job's particles sit on: its jitter seed, none on the regular lattice. Runs
+    /// of two field types on one packing are a pair.
+    pub packing: Option<i64>,
     /// How the projectile's flight ended (`metrics::Fate` in the file's words; "failed" for a failed
     /// job, "" without a projectile).
     pub outcome: String,
@@ -143,6 +116,7 @@ pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
             failure: r.failure.as_ref().map_or("", |f| f.kind()).to_string(),
             reason: r.reason(),
             simulation: crate::campaign::plan::simulation_id(job).unwrap_or_else(|| job.id.clone()),
+            packing: packing_of(&job.scene),
             outcome: match r.metrics.as_ref().and_then(|m| m.projectile) {
                 _ if !ok => "failed".to_string(),
                 Some(p) => crate::scene::file_name(&p.outcome),
@@ -155,6 +129,13 @@ pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
     }
     null_interface_shares(&mut out, &interfaces, &null_cracked);
     Ok(out)
+}
+
+/// The jitter seed of a jittered packing.
+fn packing_of(scene: &toml::Table) -> Option<i64> {
+    let block = scene.get("block")?.as_table()?;
+    let jitter = block.get("jitter_spacings").and_then(|j| j.as_float()).unwrap_or(0.0);
+    (jitter > 0.0).then(|| block.get("jitter_seed").and_then(|s| s.as_integer())).flatten()
 }
 
 /// A job's point: its cell without the field, as "key=value ..." (the statistics' groups).
@@ -239,54 +220,13 @@ pub fn outcomes(rows: &[Row]) -> Vec<Outcome> {
             point: point_of(&r.cell),
             ok: r.status == "ok",
             run: r.simulation.clone(),
+            packing: r.packing,
             metrics: r.metrics.clone(),
         })
         .collect()
 }
 
-/// stats.csv: one row per group x metric.
-pub fn stats_csv(stats: &[MetricStats]) -> String {
-    let header = [
-        "field",
-        "point",
-        "metric",
-        "n",
-        "mean",
-        "std",
-        "ci95_lo",
-        "ci95_hi",
-        "p05",
-        "p50",
-        "p95",
-        "mann_whitney_p",
-        "ks_p",
-        "effect_vs_homogeneous",
-        "effect_vs_homogeneous_ci95_lo",
-        "effect_vs_homogeneous_ci95_hi",
-        "null_mann_whitney_p",
-        "null_ks_p",
-        "effect_vs_null",
-        "effect_vs_null_ci95_lo",
-        "effect_vs_null_ci95_hi",
-        "beyond_null_noise",
-    ];
-    let opt = |p: Option<f64>| p.map_or(String::new(), |v| format!("{v}"));
-    let effect =
-        |e: Option<stats::Effect>| [e.map(|e| e.difference), e.map(|e| e.ci95_lo), e.map(|e| e.ci95_hi)].map(opt);
-    let rows = stats.iter().map(|s| {
-        let mut cells = vec![s.field.clone(), s.point.clone(), s.metric.to_string(), s.n.to_string()];
-        cells.extend([s.mean, s.std, s.ci95_lo, s.ci95_hi, s.p05, s.p50, s.p95].map(|v| format!("{v}")));
-        cells.extend([opt(s.mann_whitney_p), opt(s.ks_p)]);
-        cells.extend(effect(s.effect_vs_homogeneous));
-        cells.extend([opt(s.null_mann_whitney_p), opt(s.null_ks_p)]);
-        cells.extend(effect(s.effect_vs_null));
-        cells.push(s.effect_vs_null.map_or(String::new(), |e| e.significant().to_string()));
-        cells
-    });
-    csv_text(std::iter::once(header.map(String::from).to_vec()).chain(rows))
-}
-
-/// Aggregates the rows into statistics.
-pub fn statistics(rows: &[Row]) -> Vec<MetricStats> {
-    stats::aggregate(&outcomes(rows))
+/// Aggregates the rows into statistics under the campaign's declared analysis.
+pub fn statistics(rows: &[Row], analysis: &Analysis) -> Statistics {
+    stats::aggregate(&outcomes(rows), analysis)
 }

@@ -2,6 +2,7 @@
 //! velocity, the damage field and its statistics, crater and spall areas, the crack count and the
 //! crack symmetry. Pure functions of the final state; no I/O.
 
+pub mod columns;
 pub mod cracks;
 mod symmetry;
 
@@ -132,16 +133,22 @@ pub fn evaluate(scene: &Scene, sim: &Simulation, summary: &RunSummary) -> Metric
     let rear = body.reference_position.iter().map(|x| x[2]).fold(f64::INFINITY, f64::min);
     let projectile = projectile_outcome(scene, summary, rear);
     let centre = impact_centre(scene);
+    // The symmetry measures sample the particles where they are (`symmetry.rs`); the rear layer is
+    // the particles within half a spacing of the lowest centre.
+    let positions = &body.reference_position;
     Metrics {
         projectile,
         damage: damage_measures(lattice, &sites, particle_damage, &body),
-        symmetry: symmetry_indices(lattice, &damage),
+        symmetry: symmetry_indices(lattice, positions, particle_damage),
         coarse_asymmetry_index: coarse_asymmetry_index(
-            lattice.counts,
-            &damage,
+            lattice,
+            positions,
+            particle_damage,
             scene.projectile.map_or(f64::NAN, |p| p.shape.radius / lattice.spacing),
         ),
-        angular_spectrum: scene.projectile.map(|p| angular_spectrum(lattice, &damage, centre, 2.0 * p.shape.radius)),
+        angular_spectrum: scene.projectile.map(|p| {
+            angular_spectrum(positions, particle_damage, centre, 2.0 * p.shape.radius, rear + 0.5 * lattice.spacing)
+        }),
         cracks: scene.projectile.map(|p| {
             let cracked: Vec<bool> = damage.iter().map(|&d| d >= CRACKED_DAMAGE).collect();
             // The field's selected cells on the whole lattice: each cell takes its source's.

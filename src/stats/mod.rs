@@ -1,11 +1,15 @@
 //! Ensemble statistics over many job outcomes (docs/ENSEMBLE.md §3): per group (field type x parameter
 //! point; [sample] points are pooled within their grid/zip cell) and metric, n, mean, standard
-//! deviation, the Student-t 95 % interval of the mean and the 5/50/95 % quantiles; each field type
-//! against the homogeneous baseline of the same point and against the null group (the
-//! discretisation's own noise, `[null]`) by Mann-Whitney U and two-sample Kolmogorov-Smirnov
-//! p-values, and the difference of the means with its Welch 95 % interval. Pure functions; no I/O.
+//! deviation, the Student-t interval of the mean, the prediction interval of one more run and the
+//! 5/50/95 % quantiles; each field type against the homogeneous run of the same point and against
+//! the null group (the discretisation's own noise, `[null]`), paired on the packing where the design
+//! pairs (`compare`); the declared family's p-values adjusted (Holm, Benjamini-Hochberg), each
+//! comparison's verdict under its margin, and the campaign's claims (`claims`). Pure functions; no I/O.
 
+pub mod analysis;
 pub mod ballistic;
+pub mod claims;
+pub mod compare;
 pub mod equivalence;
 pub mod ks;
 pub mod multiplicity;
@@ -14,12 +18,19 @@ pub mod power;
 pub mod prediction;
 pub mod richardson;
 
-use crate::campaign::spec::NULL_FIELD;
+/// The field name of the null group's jobs (the campaign's `[null]`).
+pub const NULL_FIELD: &str = "null";
+
+use analysis::{Adjustment, Against, Analysis};
+use claims::ClaimResult;
+use compare::{Comparison, Runs};
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
-use statrs::stats_tests::Alternative;
-use statrs::stats_tests::mannwhitneyu::{MannWhitneyUMethod, mannwhitneyu};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The field type every field is also compared with: the paper's reference, the material without
+/// heterogeneity on the regular lattice.
+pub const HOMOGENEOUS: &str = "homogeneous";
 
 /// One job's outcome as the statistics see it.
 #[derive(Clone, Debug)]
@@ -31,6 +42,9 @@ pub struct Outcome {
     /// The simulation the outcome comes from (`plan::simulation_id`: the homogeneous replicates are
     /// one simulation). Each is one sample, however many jobs carry it, whichever shard ran them.
     pub run: String,
+    /// The packing the run's particles sit on (its jitter seed; none on the regular lattice): runs
+    /// of two groups on the same packing are a pair.
+    pub packing: Option<i64>,
     /// Metric name -> value (only ok jobs count).
     pub metrics: BTreeMap<String, f64>,
 }
@@ -43,79 +57,33 @@ pub struct MetricStats {
     pub n: usize,
     pub mean: f64,
     pub std: f64,
-    pub ci95_lo: f64,
-    pub ci95_hi: f64,
+    /// The Student-t interval of the mean at the analysis's level; NaN for one run or no variation.
+    pub ci_lo: f64,
+    pub ci_hi: f64,
+    /// The interval that holds one more run of the group at the level; NaN as above.
+    pub pi_lo: f64,
+    pub pi_hi: f64,
+    /// At least two runs, all the same value: no interval, and no test can use the group's spread.
+    pub no_variation: bool,
     pub p05: f64,
     pub p50: f64,
     pub p95: f64,
-    /// Against the homogeneous jobs of the same point (None for the baseline or too few samples).
-    pub mann_whitney_p: Option<f64>,
-    pub ks_p: Option<f64>,
-    /// The mean less the homogeneous jobs' mean, with its 95 % interval (None for the baseline).
-    pub effect_vs_homogeneous: Option<Effect>,
-    /// Against the null group of the same point (None for the null itself, or without one).
-    pub null_mann_whitney_p: Option<f64>,
-    pub null_ks_p: Option<f64>,
-    pub effect_vs_null: Option<Effect>,
+    /// Against the homogeneous run of the same point (none for it, the null, or without one).
+    pub vs_homogeneous: Option<Comparison>,
+    /// Against the null group of the same point (none for the null itself, or without one).
+    pub vs_null: Option<Comparison>,
 }
 
-/// A difference of two means with its Welch 95 % interval: an effect in the metric's own unit.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct Effect {
-    pub difference: f64,
-    pub ci95_lo: f64,
-    pub ci95_hi: f64,
-}
-
-impl Effect {
-    /// Whether the interval excludes zero: the effect exceeds the other group's spread (for the
-    /// null group: the discretisation's noise) at the 5 % level.
-    pub fn significant(&self) -> bool {
-        self.ci95_lo > 0.0 || self.ci95_hi < 0.0
-    }
-}
-
-/// mean(a) - mean(b) with Welch's interval (Welch-Satterthwaite degrees of freedom). A group of one
-/// (the regular lattice's homogeneous run, one simulation however many replicates) is taken as
-/// exact, so the interval is that of the other mean; None when neither group has two values.
-pub fn effect(a: &[f64], b: &[f64]) -> Option<Effect> {
-    if a.is_empty() || b.is_empty() || (a.len() < 2 && b.len() < 2) {
-        return None;
-    }
-    let (ma, mb) = (describe(a).0, describe(b).0);
-    // Per group: s^2 / n and n - 1, or nothing for a group of one.
-    let part = |v: &[f64], m: f64| {
-        (v.len() >= 2).then(|| {
-            let n = v.len() as f64;
-            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n, n - 1.0)
-        })
-    };
-    let parts: Vec<(f64, f64)> = [part(a, ma), part(b, mb)].into_iter().flatten().collect();
-    let variance: f64 = parts.iter().map(|p| p.0).sum();
-    let difference = ma - mb;
-    if variance == 0.0 {
-        return Some(Effect { difference, ci95_lo: difference, ci95_hi: difference });
-    }
-    let df = variance * variance / parts.iter().map(|(v, dof)| v * v / dof).sum::<f64>();
-    let t = StudentsT::new(0.0, 1.0, df).map(|d| d.inverse_cdf(0.975)).unwrap_or(f64::NAN);
-    let half = t * variance.sqrt();
-    Some(Effect { difference, ci95_lo: difference - half, ci95_hi: difference + half })
-}
-
-/// Mann-Whitney U (two-sided) and two-sample KS p-values of `values` against `base`, with at least
-/// two of each.
-fn tests(values: &[f64], base: &[f64]) -> (Option<f64>, Option<f64>) {
-    if base.len() < 2 || values.len() < 2 {
-        return (None, None);
-    }
-    (
-        // The normal approximation with continuity correction (as scipy's "asymptotic"): statrs
-        // 0.19's exact branch returns the complement for equal group sizes.
-        mannwhitneyu(values, base, MannWhitneyUMethod::AsymptoticInclContinuityCorrection, Alternative::TwoSided)
-            .ok()
-            .map(|r| r.1),
-        Some(ks_two_sample_p(values, base)),
-    )
+/// The statistics of a campaign: per group and metric, and per claim and point.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Statistics {
+    pub level: f64,
+    pub adjust: Adjustment,
+    /// Comparisons in the family, and those left out of it for want of variation.
+    pub family_size: usize,
+    pub left_out: Vec<String>,
+    pub rows: Vec<MetricStats>,
+    pub claims: Vec<ClaimResult>,
 }
 
 /// Quantile q of sorted values, linear between order statistics (type 7, as numpy and R default).
@@ -128,60 +96,41 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
 }
 
-/// Two-sample Kolmogorov-Smirnov p-value: the asymptotic Kolmogorov distribution with Stephens'
-/// small-sample correction (Numerical Recipes §14.3). Written out because statrs 0.19's asymptotic
-/// series does not terminate for identical samples (D = 0), which homogeneous replicates are.
-pub fn ks_two_sample_p(a: &[f64], b: &[f64]) -> f64 {
-    let (mut x, mut y) = (a.to_vec(), b.to_vec());
-    x.sort_by(f64::total_cmp);
-    y.sort_by(f64::total_cmp);
-    let (n, m) = (x.len() as f64, y.len() as f64);
-    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
-    while i < x.len() && j < y.len() {
-        let v = x[i].min(y[j]);
-        while i < x.len() && x[i] <= v {
-            i += 1;
-        }
-        while j < y.len() && y[j] <= v {
-            j += 1;
-        }
-        d = d.max((i as f64 / n - j as f64 / m).abs());
-    }
-    let ne = (n * m / (n + m)).sqrt();
-    let lambda = (ne + 0.12 + 0.11 / ne) * d;
-    if lambda < 1e-3 {
-        return 1.0;
-    }
-    let series: f64 = (1..=100)
-        .map(|k| {
-            let k = k as f64;
-            2.0 * (if k as i64 % 2 == 1 { 1.0 } else { -1.0 }) * (-2.0 * k * k * lambda * lambda).exp()
-        })
-        .sum();
-    series.clamp(0.0, 1.0)
-}
-
-fn describe(values: &[f64]) -> (f64, f64, f64, f64) {
+/// Mean, standard deviation and the t interval of the mean at `level` (NaN below two values or
+/// without spread).
+fn describe(values: &[f64], level: f64) -> (f64, f64, f64, f64) {
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
     if values.len() < 2 {
         return (mean, f64::NAN, f64::NAN, f64::NAN);
     }
     let std = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    let t = StudentsT::new(0.0, 1.0, n - 1.0).map(|d| d.inverse_cdf(0.975)).unwrap_or(f64::NAN);
+    if std == 0.0 {
+        return (mean, 0.0, f64::NAN, f64::NAN);
+    }
+    let t = StudentsT::new(0.0, 1.0, n - 1.0).map(|d| d.inverse_cdf(0.5 + level / 2.0)).unwrap_or(f64::NAN);
     let half = t * std / n.sqrt();
     (mean, std, mean - half, mean + half)
 }
 
-/// A baseline group's values of `metric`, unless `skip` (a group is not compared with itself).
-fn against<'a>(base: Option<&'a BTreeMap<String, Vec<f64>>>, metric: &str, skip: bool) -> Option<&'a Vec<f64>> {
-    base.filter(|_| !skip).and_then(|b| b.get(metric)).filter(|b| !b.is_empty())
+/// A group's runs of one metric: values and packings.
+#[derive(Clone, Debug, Default)]
+struct Group {
+    values: Vec<f64>,
+    packings: Vec<Option<i64>>,
 }
 
-/// Statistics of every metric for every (field, point) group, groups in sorted order.
-pub fn aggregate(outcomes: &[Outcome]) -> Vec<MetricStats> {
-    let mut groups: BTreeMap<(String, String), BTreeMap<String, Vec<f64>>> = BTreeMap::new();
-    let mut counted = std::collections::BTreeSet::new();
+impl Group {
+    fn runs(&self) -> Runs<'_> {
+        Runs { values: &self.values, packings: &self.packings }
+    }
+}
+
+type Groups = BTreeMap<(String, String), BTreeMap<String, Group>>;
+
+fn groups_of(outcomes: &[Outcome]) -> Groups {
+    let mut groups = Groups::new();
+    let mut counted = BTreeSet::new();
     for o in outcomes.iter().filter(|o| o.ok) {
         // Copies of one simulation are one sample, not n with std 0 and a p-value.
         if !counted.insert((o.field.as_str(), o.point.as_str(), o.run.as_str())) {
@@ -190,42 +139,161 @@ pub fn aggregate(outcomes: &[Outcome]) -> Vec<MetricStats> {
         let group = groups.entry((o.field.clone(), o.point.clone())).or_default();
         for (metric, &value) in &o.metrics {
             if value.is_finite() {
-                group.entry(metric.clone()).or_default().push(value);
+                let g = group.entry(metric.clone()).or_default();
+                g.values.push(value);
+                g.packings.push(o.packing);
             }
         }
     }
-    let mut out = Vec::new();
+    groups
+}
+
+/// Statistics of every metric for every (field, point) group, groups in sorted order, judged under
+/// `analysis`.
+pub fn aggregate(outcomes: &[Outcome], analysis: &Analysis) -> Statistics {
+    let confidence = 1.0 - analysis.level;
+    let groups = groups_of(outcomes);
+    let get = |field: &str, point: &str, metric: &str| {
+        groups.get(&(field.to_string(), point.to_string())).and_then(|g| g.get(metric)).filter(|g| !g.values.is_empty())
+    };
+    let margin = |metric: &str| analysis.margins.get(metric).copied();
+    // The family's metrics: the declared ones and every claim's.
+    let family: BTreeSet<&str> =
+        analysis.metrics.iter().chain(analysis.claims.iter().map(|c| &c.metric)).map(String::as_str).collect();
+    let mut rows = Vec::new();
     for ((field, point), metrics) in &groups {
-        let group_of = |name: &str| groups.get(&(name.to_string(), point.clone()));
-        let (homogeneous, null) = (group_of("homogeneous"), group_of(NULL_FIELD));
-        for (metric, values) in metrics {
+        for (metric, group) in metrics {
+            let values = &group.values;
             let mut sorted = values.clone();
             sorted.sort_by(f64::total_cmp);
-            let (mean, std, ci95_lo, ci95_hi) = describe(values);
-            let reference = against(homogeneous, metric, field == "homogeneous" || field == NULL_FIELD);
-            let noise = against(null, metric, field == NULL_FIELD);
-            let (mann_whitney_p, ks_p) = reference.map_or((None, None), |b| tests(values, b));
-            let (null_mann_whitney_p, null_ks_p) = noise.map_or((None, None), |b| tests(values, b));
-            out.push(MetricStats {
+            let (mean, std, ci_lo, ci_hi) = describe(values, confidence);
+            let (pi_lo, pi_hi) = if std > 0.0 {
+                prediction::prediction_interval(values, confidence).unwrap_or((f64::NAN, f64::NAN))
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            // Reported beside the null's, outside the family: the regular lattice is one run.
+            let vs_homogeneous = (field != HOMOGENEOUS && field != NULL_FIELD)
+                .then(|| get(HOMOGENEOUS, point, metric))
+                .flatten()
+                .and_then(|h| compare::compare(group.runs(), h.runs(), HOMOGENEOUS, analysis.level, margin(metric)));
+            let vs_null = (field != NULL_FIELD)
+                .then(|| get(NULL_FIELD, point, metric))
+                .flatten()
+                .and_then(|n| compare::compare(group.runs(), n.runs(), NULL_FIELD, analysis.level, margin(metric)))
+                .map(|mut c| {
+                    c.in_family = family.contains(metric.as_str()) && c.testable();
+                    c
+                });
+            rows.push(MetricStats {
                 field: field.clone(),
                 point: point.clone(),
                 metric: metric.clone(),
                 n: values.len(),
                 mean,
                 std,
-                ci95_lo,
-                ci95_hi,
+                ci_lo,
+                ci_hi,
+                pi_lo,
+                pi_hi,
+                no_variation: values.len() >= 2 && std == 0.0,
                 p05: quantile(&sorted, 0.05),
                 p50: quantile(&sorted, 0.5),
                 p95: quantile(&sorted, 0.95),
-                mann_whitney_p,
-                ks_p,
-                effect_vs_homogeneous: reference.and_then(|b| effect(values, b)),
-                null_mann_whitney_p,
-                null_ks_p,
-                effect_vs_null: noise.and_then(|b| effect(values, b)),
+                vs_homogeneous,
+                vs_null,
             });
         }
     }
-    out
+    // The claims' own comparisons: against another field or zero they join the family; against the
+    // null they are the family's comparison at the claim's margin.
+    let points: BTreeSet<&str> = groups.keys().map(|(_, p)| p.as_str()).collect();
+    let mut extra: Vec<(usize, String, String, Comparison)> = Vec::new();
+    for (k, claim) in analysis.claims.iter().enumerate() {
+        for point in &points {
+            for field in &claim.fields {
+                let Some(group) = get(field, point, &claim.metric) else { continue };
+                let c = match &claim.against {
+                    Against::Zero => compare::against_zero(&group.values, analysis.level, Some(claim.margin)),
+                    Against::Null | Against::Field(_) => {
+                        get(claim.against.name(), point, &claim.metric).and_then(|r| {
+                            compare::compare(
+                                group.runs(),
+                                r.runs(),
+                                claim.against.name(),
+                                analysis.level,
+                                Some(claim.margin),
+                            )
+                        })
+                    }
+                };
+                if let Some(mut c) = c {
+                    c.in_family = claim.against != Against::Null && c.testable();
+                    extra.push((k, point.to_string(), field.clone(), c));
+                }
+            }
+        }
+    }
+    // Adjust the family.
+    let mut members: Vec<&mut Comparison> = rows
+        .iter_mut()
+        .filter_map(|r| r.vs_null.as_mut())
+        .chain(extra.iter_mut().map(|e| &mut e.3))
+        .filter(|c| c.in_family)
+        .collect();
+    let raw: Vec<f64> = members.iter().map(|c| c.p.unwrap_or(f64::NAN)).collect();
+    let (holm, bh) = (multiplicity::holm(&raw), multiplicity::benjamini_hochberg(&raw));
+    let family_size = members.len();
+    for (c, (h, q)) in members.iter_mut().zip(holm.into_iter().zip(bh)) {
+        (c.p_holm, c.q_bh) = (Some(h), Some(q));
+        let adjusted = match analysis.adjust {
+            Adjustment::Holm => h,
+            Adjustment::Bh => q,
+        };
+        c.judge(Some(adjusted), analysis.level);
+    }
+    let left_out: Vec<String> = rows
+        .iter()
+        .filter(|r| r.vs_null.as_ref().is_some_and(|c| !c.testable()) && family.contains(r.metric.as_str()))
+        .map(|r| {
+            format!(
+                "{} {}{}",
+                r.field,
+                r.metric,
+                if r.point.is_empty() { String::new() } else { format!(" at {}", r.point) }
+            )
+        })
+        .collect();
+    // The claims against the null take the family's adjusted p of their comparison.
+    for (k, point, field, c) in extra.iter_mut() {
+        if analysis.claims[*k].against == Against::Null {
+            let member = rows
+                .iter()
+                .find(|r| r.field == *field && r.point == *point && r.metric == analysis.claims[*k].metric)
+                .and_then(|r| r.vs_null.as_ref());
+            if let Some(m) = member.filter(|m| m.in_family) {
+                (c.in_family, c.p_holm, c.q_bh) = (true, m.p_holm, m.q_bh);
+                let adjusted = match analysis.adjust {
+                    Adjustment::Holm => m.p_holm,
+                    Adjustment::Bh => m.q_bh,
+                };
+                c.judge(adjusted, analysis.level);
+            }
+        }
+    }
+    let mut claims = Vec::new();
+    for (k, claim) in analysis.claims.iter().enumerate() {
+        for point in &points {
+            let fields = claim
+                .fields
+                .iter()
+                .map(|f| {
+                    let c = extra.iter().find(|e| e.0 == k && e.1 == *point && e.2 == *f).map(|e| e.3.clone());
+                    (f.clone(), c)
+                })
+                .collect();
+            claims.push(claims::judge(claim, point, fields));
+        }
+    }
+    Statistics { level: analysis.level, adjust: analysis.adjust, family_size, left_out, rows, claims }
 }

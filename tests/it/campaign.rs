@@ -132,7 +132,7 @@ fn a_second_submit_on_the_same_directory_is_refused_while_the_first_holds_the_lo
 #[test]
 fn shipped_campaigns_plan() {
     for (file, description) in [
-        ("campaigns/examples/smoke.toml", "3 field x 2 replicates = 6 jobs"),
+        ("campaigns/examples/smoke.toml", "3 field x 3 replicates + the null group, 3 packings a point = 12 jobs"),
         ("campaigns/examples/paper.toml", "5 field x 10 replicates + the null group, 10 packings a point = 60 jobs"),
         ("campaigns/examples/sample-lhs.toml", "2 field x 6 lhs points x 1 replicates = 12 jobs"),
         // Zipped spacings with the block sizes they divide, each pair valid only together.
@@ -226,8 +226,8 @@ fn parquet_tables_open_in_pyarrow() {
          for c in ['job_id', 'field', 'status', 'outcome', 'residual_velocity_m_s', 'asymmetry_index_1', 'coarse_asymmetry_index_1', 'damaged_fraction_1', 'major_crack_area_m2', 'interface_share_1']:\n    assert c in s.column_names, c\n\
          st = pq.read_table({stats:?})\n\
          assert st.num_rows == 34, st.num_rows\n\
-         assert {{'mean', 'ci95_lo', 'ci95_hi', 'p05', 'p50', 'p95', 'mann_whitney_p', 'ks_p', 'effect_vs_homogeneous', 'null_mann_whitney_p', 'effect_vs_null', 'beyond_null_noise'}} <= set(st.column_names)\n\
-         assert st.schema.field('beyond_null_noise').type == pa.bool_(), st.schema\n\
+         assert {{'mean', 'ci_lo', 'ci_hi', 'pi_lo', 'pi_hi', 'p05', 'p50', 'p95', 'homogeneous_difference', 'homogeneous_p', 'null_design', 'null_p', 'null_p_holm', 'null_q_bh', 'null_wilcoxon_p', 'null_ks_method', 'null_tost_p', 'null_verdict', 'null_beyond_noise'}} <= set(st.column_names)\n\
+         assert st.schema.field('null_beyond_noise').type == pa.bool_(), st.schema\n\
          h = pq.read_table({histories:?})\n\
          assert h.num_rows > 6 * 10 and 't_s' in h.column_names\n\
          print('pyarrow ok', s.num_rows, st.num_rows, h.num_rows)\n",
@@ -383,16 +383,21 @@ fn the_null_group_is_planned_run_and_compared_with_every_field() {
     let null = row("null", "damaged_fraction_1");
     assert_eq!(null[column("n")], "3");
     assert!(null[column("std")].parse::<f64>().unwrap() > 0.0, "{null:?}");
-    assert_eq!(null[column("beyond_null_noise")], "", "the null is not compared with itself");
+    assert_eq!(null[column("null_beyond_noise")], "", "the null is not compared with itself");
     for field in ["random", "depth_projection", "homogeneous"] {
         let r = row(field, "damaged_fraction_1");
-        let (lo, hi) = (column("effect_vs_null_ci95_lo"), column("effect_vs_null_ci95_hi"));
-        let (lo, hi) = (r[lo].parse::<f64>().unwrap(), r[hi].parse::<f64>().unwrap());
-        let beyond = r[column("beyond_null_noise")].parse::<bool>().unwrap();
-        assert_eq!(beyond, lo > 0.0 || hi < 0.0, "{field}: {r:?}");
-        // Two groups of at least two: the p-values too; the regular lattice is one simulation.
-        let p = &r[column("null_mann_whitney_p")];
-        assert_eq!(p.is_empty(), field == "homogeneous", "{field}: {r:?}");
+        // The fields run on the regular lattice here, not on the packings: independent groups, by
+        // Welch's t with Mann-Whitney and KS beside it; the homogeneous field is one run, judged by
+        // the null's prediction interval.
+        let design = if field == "homogeneous" { "one run" } else { "unpaired" };
+        assert_eq!(r[column("null_design")], design, "{field}: {r:?}");
+        assert_eq!(r[column("null_mann_whitney_p")].is_empty(), field == "homogeneous", "{field}: {r:?}");
+        assert_eq!(r[column("null_ks_method")], if field == "homogeneous" { "" } else { "exact" }, "{field}: {r:?}");
+        // Beyond the noise is Holm's adjusted p below the default level, 0.05.
+        let holm = r[column("null_p_holm")].parse::<f64>().unwrap();
+        let beyond = r[column("null_beyond_noise")].parse::<bool>().unwrap();
+        assert_eq!(beyond, holm < 0.05, "{field}: {r:?}");
+        assert!(holm >= r[column("null_p")].parse::<f64>().unwrap(), "{field}: {r:?}");
     }
     // The share of the null runs' cracks on a job's field interfaces: a depth projection has
     // interfaces (its selected columns' walls), which the null's crack under the nose crosses; the

@@ -4,6 +4,7 @@
 
 use crate::support::{coarse_paper_target, field_spec};
 use heterosph::heterogeneity::{self, FactorDistribution, FieldType};
+use heterosph::lattice::Packing;
 use heterosph::metrics::cracks::{interface_cells, interface_share, major_cracks, null_interface_share};
 use heterosph::metrics::{self, crack_components};
 use heterosph::scene::Lattice;
@@ -11,6 +12,16 @@ use heterosph::solver::StopReason;
 
 fn square(n: usize, nz: usize) -> Lattice {
     Lattice { origin: [0.0; 3], counts: [n, n, nz], spacing: 0.01 }
+}
+
+/// The lattice's sites: the particles of the regular packing.
+fn sites(lattice: &Lattice) -> Vec<[f64; 3]> {
+    (0..lattice.len()).map(|i| lattice.position(lattice.cell(i))).collect()
+}
+
+/// A packing jittered by 0.2 spacings, as the null group's.
+fn jittered(lattice: &Lattice, seed: u64) -> Vec<[f64; 3]> {
+    Packing { jitter: 0.2, seed, angle: 0.0 }.positions(lattice)
 }
 
 #[test]
@@ -149,7 +160,7 @@ fn asymmetry_is_zero_for_a_d4_pattern_and_one_for_a_quadrant() {
             (-(dx * dx + dy * dy) / 8.0).exp() * (1.0 + z as f64)
         })
         .collect();
-    let s = metrics::symmetry_indices(&lattice, &radial);
+    let s = metrics::symmetry_indices(&lattice, &sites(&lattice), &radial);
     // The pattern maps onto itself exactly under every element, so every index is exactly 0.
     assert_eq!(s.asymmetry_index, 0.0, "{s:?}");
     let quadrant: Vec<f64> = (0..lattice.len())
@@ -158,34 +169,69 @@ fn asymmetry_is_zero_for_a_d4_pattern_and_one_for_a_quadrant() {
             if x < 5 && y < 5 { 1.0 } else { 0.0 }
         })
         .collect();
-    let q = metrics::symmetry_indices(&lattice, &quadrant);
+    let q = metrics::symmetry_indices(&lattice, &sites(&lattice), &quadrant);
     assert_eq!((q.mirror_x, q.mirror_y, q.rotation_180), (1.0, 1.0, 1.0));
     // The quadrant is its own mirror image in the diagonal.
     assert_eq!(q.mirror_diagonal, Some(0.0));
+    // On a jittered packing the image of a particle is the particle nearest its mirrored position:
+    // the quadrant, read at the particles' positions, still has no overlap with its mirror images
+    // (every image of a particle with x < 0.05 lies beyond 0.05) and is its own diagonal image but
+    // for the particles within a jitter of the diagonal that it splits.
+    let positions = jittered(&lattice, 3);
+    let quadrant: Vec<f64> = positions.iter().map(|p| if p[0] < 0.05 && p[1] < 0.05 { 1.0 } else { 0.0 }).collect();
+    let q = metrics::symmetry_indices(&lattice, &positions, &quadrant);
+    assert_eq!((q.mirror_x, q.mirror_y, q.rotation_180), (1.0, 1.0, 1.0), "{q:?}");
+    // 5 diagonal cells of 25 per layer in the quadrant, each wrong with probability below 1/2.
+    assert!(q.mirror_diagonal.unwrap() < 0.2, "{q:?}");
+    // Mismatched input is NaN, not a panic.
+    assert!(metrics::symmetry_indices(&lattice, &positions[1..], &quadrant).asymmetry_index.is_nan());
 }
 
 #[test]
-fn angular_spectrum_separates_fourfold_from_one_sided_damage() {
-    let lattice = square(60, 1);
+fn the_fourfold_amplitude_is_that_of_the_pattern_and_near_zero_for_an_isotropic_crater() {
+    let lattice = square(60, 2);
     let centre = [0.3, 0.3];
-    let pattern = |keep: &dyn Fn(f64, f64) -> bool| -> Vec<f64> {
-        (0..lattice.len())
-            .map(|i| {
-                let p = lattice.position(lattice.cell(i));
-                if keep(p[0] - centre[0], p[1] - centre[1]) { 1.0 } else { 0.0 }
-            })
-            .collect()
+    let (d, rear) = (0.02, 0.01);
+    let polar = |p: &[f64; 3]| {
+        let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+        ((dx * dx + dy * dy).sqrt(), dy.atan2(dx))
     };
-    // Four radial rays along the axes: invariant under the 90° rotation about the centre.
-    let cross = pattern(&|dx, dy| dx.abs() < 0.011 || dy.abs() < 0.011);
-    let s = metrics::angular_spectrum(&lattice, &cross, centre, 0.02);
-    // The profile repeats every 18 of the 72 bins up to points on bin edges: > 0.98 of the power.
-    assert!(s.fourfold_fraction_1 > 0.98, "{s:?}");
-    assert_eq!(s.radial_crack_count, 4);
-    let one_ray = pattern(&|dx, dy| dx > 0.0 && dy.abs() < 0.011);
-    let r = metrics::angular_spectrum(&lattice, &one_ray, centre, 0.02);
-    assert!(r.mode1_fraction_1 > 0.02 && r.fourfold_fraction_1 < 0.5, "{r:?}");
-    assert_eq!(r.radial_crack_count, 1);
+    let spectrum = |positions: &[[f64; 3]], damage: &dyn Fn(f64, f64) -> f64| {
+        let values: Vec<f64> = positions.iter().map(polar).map(|(r, t)| damage(r, t)).collect();
+        metrics::angular_spectrum(positions, &values, centre, d, rear)
+    };
+    // D = 0.5 (1 + 0.3 cos 4θ): the amplitude over the mean is 0.3, times the 5° bins' average of
+    // cos 4θ, sin(x)/x at x = 4 × 2.5° = 0.99494. What is left is the sampling of the bins by ~20
+    // particles each at the inner radius: within 0.01 (measured 1e-3 to 4e-3).
+    let fourfold = |_r: f64, t: f64| 0.5 * (1.0 + 0.3 * (4.0 * t).cos());
+    let expected = 0.3 * 0.99494;
+    for positions in [sites(&lattice), jittered(&lattice, 11)] {
+        let s = spectrum(&positions, &fourfold);
+        assert!((s.fourfold_amplitude_1 - expected).abs() < 0.01, "{}", s.fourfold_amplitude_1);
+    }
+    // An isotropic crater (damage falling with the radius alone): its angular profile is flat but for
+    // how the lattice's particles fall in the bins, so its amplitude is that floor, not the 1 that
+    // the 4-fold share of its power was on the regular lattice. Below 0.05 on the sites and on a
+    // jittered packing (measured below).
+    let crater = |r: f64, _t: f64| (-(r / 0.06).powi(2)).exp();
+    let (on_sites, on_packing) = (spectrum(&sites(&lattice), &crater), spectrum(&jittered(&lattice, 11), &crater));
+    println!(
+        "isotropic crater: 4-fold amplitude {:.4} on the sites, {:.4} jittered",
+        on_sites.fourfold_amplitude_1, on_packing.fourfold_amplitude_1
+    );
+    assert!(on_sites.fourfold_amplitude_1 < 0.05 && on_packing.fourfold_amplitude_1 < 0.05);
+    // Four rays along the axes are four radial cracks; one ray is one, and mostly mode 1.
+    let cross = spectrum(&sites(&lattice), &|r, t| {
+        let (x, y) = (r * t.cos(), r * t.sin());
+        if x.abs() < 0.011 || y.abs() < 0.011 { 1.0 } else { 0.0 }
+    });
+    assert_eq!(cross.radial_crack_count, 4);
+    let one_ray = spectrum(&sites(&lattice), &|r, t| {
+        let (x, y) = (r * t.cos(), r * t.sin());
+        if x > 0.0 && y.abs() < 0.011 { 1.0 } else { 0.0 }
+    });
+    assert!(one_ray.mode1_fraction_1 > 0.02, "{one_ray:?}");
+    assert_eq!(one_ray.radial_crack_count, 1);
 }
 
 #[test]
@@ -266,7 +312,6 @@ fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
         let (x, y) = ((i % n) as f64 - 29.5 - shift, ((i / n) % n) as f64 - 29.5);
         (-((x * x + y * y).sqrt() - 12.0).powi(2) / 8.0).exp()
     };
-    let counts = [n, n, nz];
     let clean: Vec<f64> = (0..n * n * nz).map(|i| ring(0.0, i)).collect();
     let mut state: u64 = 12345;
     let noisy: Vec<f64> = clean
@@ -278,8 +323,9 @@ fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
         .collect();
     let shifted: Vec<f64> = (0..n * n * nz).map(|i| ring(3.0, i)).collect();
     let lattice = square(n, nz);
-    let fine = |d: &[f64]| metrics::symmetry_indices(&lattice, d).asymmetry_index;
-    let coarse = |d: &[f64]| metrics::coarse_asymmetry_index(counts, d, 2.5);
+    let on_sites = sites(&lattice);
+    let fine = |d: &[f64]| metrics::symmetry_indices(&lattice, &on_sites, d).asymmetry_index;
+    let coarse = |d: &[f64]| metrics::coarse_asymmetry_index(&lattice, &on_sites, d, 2.5);
     println!(
         "fine / coarse A: clean {:.2e} / {:.2e}, noisy {:.3} / {:.4}, shifted {:.3} / {:.3}",
         fine(&clean),
@@ -295,8 +341,27 @@ fn coarse_asymmetry_ignores_particle_noise_but_sees_a_shifted_pattern() {
     assert!(fine(&noisy) > 0.05 && coarse(&noisy) < fine(&noisy) / 5.0);
     // A real shift of the pattern keeps most of its asymmetry after smoothing.
     assert!(coarse(&shifted) > 0.5 * fine(&shifted) && coarse(&shifted) > 10.0 * coarse(&noisy));
+    // Where the particles are, not where their sites are: every particle moved off its site by
+    // (0.2, 0.1) spacings, and the ring centred on the plate where they now are. Smoothed at the
+    // particles' positions the ring stays symmetric but for the kernel's cut at whole cells, which
+    // now falls 0.2 cells off centre where its weight is 0.6 % (measured 1.2e-4); read on the sites
+    // it is the ring moved by the shift, 200 times as asymmetric (measured 2.5e-2).
+    let moved: Vec<[f64; 3]> = on_sites.iter().map(|p| [p[0] + 0.002, p[1] + 0.001, p[2]]).collect();
+    let ring_at: Vec<f64> = moved
+        .iter()
+        .map(|p| {
+            let (x, y) = (p[0] / 0.01 - 30.0, p[1] / 0.01 - 30.0);
+            (-((x * x + y * y).sqrt() - 12.0).powi(2) / 8.0).exp()
+        })
+        .collect();
+    let (placed, on_the_sites) = (
+        metrics::coarse_asymmetry_index(&lattice, &moved, &ring_at, 2.5),
+        metrics::coarse_asymmetry_index(&lattice, &on_sites, &ring_at, 2.5),
+    );
+    println!("ring on moved particles, coarse A: at the particles {placed:.2e}, on the sites {on_the_sites:.2e}");
+    assert!(placed < 1e-3 && on_the_sites > 1e-2, "{placed} against {on_the_sites}");
     // Bad input gives NaN, not a panic.
-    assert!(metrics::coarse_asymmetry_index([n, n, 2], &clean, 2.5).is_nan());
+    assert!(metrics::coarse_asymmetry_index(&lattice, &on_sites[1..], &clean, 2.5).is_nan());
 }
 
 #[test]

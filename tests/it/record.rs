@@ -160,11 +160,26 @@ fn version_2_is_upgraded_with_its_crack_claims_not_measured() {
 }
 
 #[test]
+fn version_4_is_upgraded_with_its_fourfold_amplitude_not_measured() {
+    // Version 4 had the 4-fold share, not the amplitude: the amplitude reads as not measured (NaN),
+    // never as the share under another name.
+    let mut old = record_json(None);
+    old["schema_version"] = json!(4);
+    old["metrics"]["angular_spectrum"] = json!({
+        "inner_radius_m": 0.025, "outer_radius_m": 0.15, "fourfold_fraction_1": 0.64,
+        "mode1_fraction_1": 0.1, "mode2_fraction_1": 0.05, "radial_crack_count": 0, "profile": [0.5, 0.25]
+    });
+    let read = parse(&old).unwrap();
+    assert_eq!(read.schema_version, record::SCHEMA_VERSION);
+    assert!(read.metrics.unwrap().angular_spectrum.unwrap().fourfold_amplitude_1.is_nan());
+}
+
+#[test]
 fn a_version_this_build_cannot_read_is_refused_with_the_version() {
     let mut newer = record_json(None);
-    newer["schema_version"] = json!(5);
+    newer["schema_version"] = json!(6);
     let why = parse(&newer).unwrap_err();
-    assert!(why.contains("schema version 5") && why.contains("versions 1 to 4"), "{why}");
+    assert!(why.contains("schema version 6") && why.contains("versions 1 to 5"), "{why}");
     // `simulate`'s version 1 had its summary at the top level and no job.
     let old_simulate = json!({"tool": "heterosph", "version": "0.1.0", "scene_name": "paper-target", "steps": 10});
     let why = parse(&old_simulate).unwrap_err();

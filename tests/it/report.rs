@@ -69,10 +69,13 @@ fn report_draws_every_picture_of_a_tiny_campaign() {
     for (file, _) in expected {
         assert!(md.contains(&format!("]({file})")), "report.md does not show {file}");
     }
-    assert!(md.contains("| field | point | metric | n | mean |"));
-    // The tiny runs end with the rod still inside: V_r is not known, and the damage is.
-    assert!(md.contains("| random |  | damaged_fraction_1 | 2 |"), "{md}");
-    assert!(!md.contains("| random |  | residual_velocity_m_s |"), "{md}");
+    // One table per metric. The tiny runs end with the rod still inside: V_r is not known, and the
+    // damage is.
+    let section = |metric: &str| md.split(&format!("### {metric}\n")).nth(1).map(|s| s.split("### ").next().unwrap());
+    assert!(section("damaged_fraction_1").is_some_and(|s| s.contains("| random |  | 2 |")), "{md}");
+    assert!(section("residual_velocity_m_s").is_none(), "{md}");
+    // Without a null group the report says that no difference can be told from the discretisation's.
+    assert!(md.contains("**No null group**"), "{md}");
     let plan = heterosph::campaign::store::read_plan(&out).unwrap();
     for job in &plan.jobs {
         assert!(md.contains(&format!("| {} | {} | {} |", job.index, job.id, job.field)), "job {} missing", job.id);

@@ -10,7 +10,7 @@ use heterosph::export::summary;
 use heterosph::metrics::{Fate, Metrics, ProjectileOutcome};
 use heterosph::record::{Outcome, RunRecord};
 use heterosph::solver::RunSummary;
-use heterosph::stats::ks_two_sample_p;
+use heterosph::stats::ks::ks_two_sample;
 use std::path::{Path, PathBuf};
 
 /// One parameter of each distribution and both lognormal forms.
@@ -59,13 +59,13 @@ fn monte_carlo_draws_follow_their_distribution() {
     for (k, law) in s.laws.iter().enumerate() {
         let draws: Vec<f64> = s.points.iter().map(|p| p[k]).collect();
         let reference: Vec<f64> = (0..m).map(|i| law.quantile((i as f64 + 0.5) / m as f64)).collect();
-        let p = ks_two_sample_p(&draws, &reference);
+        let p = ks_two_sample(&draws, &reference).unwrap().p;
         assert!(p > 1e-3, "{}: KS p = {p}", s.keys[k]);
         // The control: the same draws against the distribution moved by 0.2 of its std.
         let mean = reference.iter().sum::<f64>() / m as f64;
         let std = (reference.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / m as f64).sqrt();
         let moved: Vec<f64> = reference.iter().map(|x| x + 0.2 * std).collect();
-        assert!(ks_two_sample_p(&draws, &moved) < 1e-3, "{}: KS cannot tell a shift", s.keys[k]);
+        assert!(ks_two_sample(&draws, &moved).unwrap().p < 1e-3, "{}: KS cannot tell a shift", s.keys[k]);
     }
     // Monte Carlo draws are not stratified: with 50 points some stratum holds two.
     let s = sample("monte_carlo", 50, 3);
@@ -230,8 +230,8 @@ fn summary_has_a_column_per_sampled_key_and_stats_pool_the_points() {
     );
     // One group per field type, pooling 8 points x 2 replicates; the homogeneous replicates of a
     // point are one simulation (they draw no random numbers), so that group has 8 samples.
-    let stats = summary::statistics(&rows);
-    let residual: Vec<_> = stats.iter().filter(|s| s.metric == "residual_velocity_m_s").collect();
+    let stats = summary::statistics(&rows, &Default::default());
+    let residual: Vec<_> = stats.rows.iter().filter(|s| s.metric == "residual_velocity_m_s").collect();
     assert_eq!(residual.len(), 3);
     let samples = |s: &&heterosph::stats::MetricStats| if s.field == "homogeneous" { 8 } else { 16 };
     assert!(residual.iter().all(|s| s.n == samples(s) && s.point.is_empty()), "{residual:?}");
