@@ -13,8 +13,8 @@
 //!               -> metrics::evaluate        residual velocity, damage, cracks, symmetry
 //!               -> run::job                 one job's run, the one path of simulate and campaigns
 //!               -> run::pool                the jobs on one rayon pool, each isolated; every finished
-//!                                           job's record::RunRecord committed by campaign::store
-//!                                           (result.json, atomic, versioned)
+//!                                           job's store::record::RunRecord committed to the
+//!                                           campaign's results (result.json, atomic, versioned)
 //!               -> export, stats            summary, stats and histories (CSV, Parquet), the report,
 //!                                           ParaView frames, the validation and convergence sections
 //! ```
@@ -29,8 +29,8 @@ pub mod heterogeneity;
 pub mod lattice;
 pub mod metrics;
 pub mod nan;
-pub mod record;
 pub mod run;
 pub mod scene;
 pub mod solver;
 pub mod stats;
+pub mod store;

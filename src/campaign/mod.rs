@@ -1,12 +1,13 @@
 //! Campaigns: the campaign file (`spec`) and its drawn parameter points (`sample`), its expansion into
 //! jobs with stable ids (`plan`), the slices of a plan that shards run (`shard`), and the results
-//! directory that makes finished jobs durable and resumable (`store`). Does not run physics.
+//! directory of a plan, with the locks of its shards, written and read through `crate::store`
+//! (`results`). Does not run physics.
 
 pub mod plan;
+pub mod results;
 pub mod sample;
 pub mod shard;
 pub mod spec;
-pub mod store;
 
 pub use plan::{Job, Plan};
 pub use shard::Shard;

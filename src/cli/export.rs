@@ -2,8 +2,8 @@
 //! committed result files (of every shard).
 
 use super::Outcome;
-use crate::campaign::store::write_atomically;
 use crate::export::summary;
+use crate::store::atomic::write_atomically;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -23,9 +23,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let plan = crate::campaign::store::read_plan(&args.dir)?;
+    let plan = crate::campaign::results::read_plan(&args.dir)?;
     let rows = summary::rows(&args.dir, &plan)?;
-    for corrupt in &crate::campaign::store::status_of(&args.dir, &plan).corrupt {
+    for corrupt in &crate::campaign::results::status_of(&args.dir, &plan).corrupt {
         eprintln!("skipped a corrupt record: {corrupt} (`heterosph resume` runs the job again)");
     }
     let stats = summary::statistics(&rows);

@@ -78,7 +78,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     }
     let report = FieldReport { scene: &scene.name, spec: &spec, field: &field, picture_range: range };
     let json = out.join(format!("{stem}.json"));
-    crate::campaign::store::write_atomically(&json, serde_json::to_string_pretty(&report)?.as_bytes())
+    crate::store::atomic::write_atomically(&json, serde_json::to_string_pretty(&report)?.as_bytes())
         .with_context(|| format!("cannot write {}", json.display()))?;
     eprintln!(
         "{}: {} seed {}: {:.1} % of the particles selected, factors {:.4}..{:.4} (mean {:.4}); wrote {} and {}",

@@ -4,8 +4,8 @@
 use super::Outcome;
 use super::run_flags::RunFlags;
 use super::submit::Run;
+use crate::campaign::results::Store;
 use crate::campaign::spec::Output;
-use crate::campaign::store::Store;
 use crate::campaign::{Campaign, plan};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -24,7 +24,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Outcome> {
     // The plan first: a directory without one (a misspelled path) is refused before anything is
     // created in it.
-    let plan = crate::campaign::store::read_plan(&args.dir)?;
+    let plan = crate::campaign::results::read_plan(&args.dir)?;
     let store = Store::open(&args.dir, None)?;
     // The campaign file the plan came from: if it is still there and now expands differently,
     // refuse, naming the keys that changed since the directory's copy was made.

@@ -3,12 +3,12 @@
 
 use super::Outcome;
 use super::run_flags::{RunFlags, at_least_one};
-use crate::campaign::store::write_atomically;
-use crate::record::RunRecord;
 use crate::run::job;
 use crate::run::progress::RunProgress;
 use crate::scene::Scene;
 use crate::solver::{RunSummary, StopReason};
+use crate::store::atomic::write_atomically;
+use crate::store::record::RunRecord;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 

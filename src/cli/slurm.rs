@@ -7,8 +7,10 @@
 use super::Outcome;
 use super::export::Format;
 use super::run_flags::{at_least_one, positive_seconds};
-use crate::campaign::store::{committed, record_plan, write_atomically};
+use crate::campaign::results::record_plan;
 use crate::campaign::{Campaign, Plan, Shard, plan};
+use crate::store::atomic::write_atomically;
+use crate::store::records::committed;
 use anyhow::{Context, Result, anyhow, bail};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -106,7 +108,7 @@ fn incomplete_shards(dir: &Path, plan: &Plan, count: usize) -> Vec<(usize, usize
     (0..count)
         .filter_map(|index| {
             let shard = Shard { index, count };
-            let missing = shard.jobs(plan).iter().filter(|job| committed(dir, job, &plan.hash).is_none()).count();
+            let missing = shard.jobs(plan).iter().filter(|job| committed(dir, &job.id, &plan.hash).is_none()).count();
             (missing > 0).then_some((index, missing))
         })
         .collect()

@@ -1,7 +1,7 @@
 //! `heterosph status DIR`: done / failed / pending counts, from the result files alone.
 
 use super::Outcome;
-use crate::campaign::store::status_of;
+use crate::campaign::results::status_of;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -12,7 +12,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let plan = crate::campaign::store::read_plan(&args.dir)?;
+    let plan = crate::campaign::results::read_plan(&args.dir)?;
     let s = status_of(&args.dir, &plan);
     println!("{}: {}", plan.campaign, plan.description);
     println!("done {}  failed {}  pending {}  total {}", s.done, s.failed, s.pending, s.total);

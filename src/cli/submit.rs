@@ -4,9 +4,11 @@
 
 use super::Outcome;
 use super::run_flags::RunFlags;
+use crate::campaign::results::Store;
 use crate::campaign::spec::Output;
-use crate::campaign::store::{JobStatus, Store, write_atomically};
 use crate::campaign::{Campaign, Plan, Shard, plan};
+use crate::store::atomic::write_atomically;
+use crate::store::record::JobStatus;
 use anyhow::{Context, Result, anyhow};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -32,7 +34,7 @@ struct Manifest {
     tool: &'static str,
     version: &'static str,
     /// The commit the binary was built from, and whether its tree was dirty.
-    build: crate::record::Build,
+    build: crate::store::record::Build,
     command_line: Vec<String>,
     campaign_path: String,
     plan_hash: String,
@@ -101,7 +103,7 @@ pub fn run_pending(store: &Store, plan: &Plan, run: &Run, output: &Output, retry
     let mut manifest = Manifest {
         tool: "heterosph",
         version: env!("CARGO_PKG_VERSION"),
-        build: crate::record::Build::current(),
+        build: crate::store::record::Build::current(),
         command_line: std::env::args().collect(),
         campaign_path: std::fs::canonicalize(campaign_path).unwrap_or(campaign_path.into()).display().to_string(),
         plan_hash: plan.hash.clone(),
@@ -196,6 +198,6 @@ fn check_memory(
     Ok(())
 }
 
-fn outcome(status: &crate::campaign::store::Status) -> Outcome {
+fn outcome(status: &crate::store::records::Status) -> Outcome {
     Outcome::of_jobs(status.failed, status.pending)
 }

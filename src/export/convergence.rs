@@ -5,10 +5,12 @@
 //! Markdown file between two markers, as `validation` is.
 
 use super::plot::{self, LabelledSeries};
-use crate::campaign::store::{JobStatus, read_plan};
+use crate::campaign::results::read_plan;
 use crate::scene::Scene;
 use crate::solver::kernel::KernelKind;
 use crate::stats::richardson::{self, Richardson};
+use crate::store::record::JobStatus;
+use crate::store::records::{Record, record};
 use anyhow::{Context, Result, bail};
 use std::fmt::Write;
 use std::path::Path;
@@ -64,10 +66,10 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
     let plan = read_plan(dir)?;
     let (mut runs, mut failed) = (Vec::new(), Vec::new());
     for job in &plan.jobs {
-        let r = match crate::campaign::store::record(dir, job, &plan.hash) {
-            crate::campaign::store::Record::Committed(r) => r,
-            crate::campaign::store::Record::Missing => continue,
-            crate::campaign::store::Record::Corrupt(path, why) => anyhow::bail!("{}: {why}", path.display()),
+        let r = match record(dir, &job.id, &plan.hash) {
+            Record::Committed(r) => r,
+            Record::Missing => continue,
+            Record::Corrupt(path, why) => anyhow::bail!("{}: {why}", path.display()),
         };
         let (Some(summary), Some(metrics), JobStatus::Ok) = (&r.summary, &r.metrics, r.status) else {
             failed.push(format!("{} ({})", job.id, r.reason()));

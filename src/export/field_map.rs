@@ -51,5 +51,5 @@ pub fn write_field_maps(
         ),
         ("section".to_string(), vec![section]),
     ];
-    crate::campaign::store::write_atomically_with(path, |tmp| plot::map_rows(tmp, SIZE, title, &rows, range, bar))
+    crate::store::atomic::write_atomically_with(path, |tmp| plot::map_rows(tmp, SIZE, title, &rows, range, bar))
 }

@@ -1,7 +1,7 @@
 //! Generated sections of hand-written Markdown files: a section lives between a begin and an end
 //! marker, and a rerun replaces only it, so the discussion around it survives.
 
-use crate::campaign::store::write_atomically;
+use crate::store::atomic::write_atomically;
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 

@@ -9,7 +9,7 @@ use polars::prelude::{Column, DataFrame, ParquetCompression, ParquetWriter};
 use std::path::Path;
 
 fn write(path: &Path, mut frame: DataFrame) -> Result<()> {
-    crate::campaign::store::write_atomically_with(path, |tmp| {
+    crate::store::atomic::write_atomically_with(path, |tmp| {
         let file = std::fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         ParquetWriter::new(file)
             .with_compression(ParquetCompression::Zstd(None))

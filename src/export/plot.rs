@@ -42,7 +42,7 @@ pub fn write_picture(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Res
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| anyhow!("cannot create {}: {e}", parent.display()))?;
     }
-    crate::campaign::store::write_atomically_with(path, draw)
+    crate::store::atomic::write_atomically_with(path, draw)
 }
 
 /// Registers the embedded font as "sans-serif" (once per process).

@@ -7,8 +7,9 @@
 
 use super::plot::{self, CurveGroup, MapPanel};
 use super::summary::{self, Row};
-use crate::campaign::store::{read_plan, write_atomically};
+use crate::campaign::results::read_plan;
 use crate::scene::{Lattice, Scene};
+use crate::store::atomic::write_atomically;
 use anyhow::{Context, Result, bail};
 use std::fmt::Write;
 use std::path::Path;
@@ -90,7 +91,7 @@ struct JobFields {
 
 fn job_fields(dir: &Path, row: &Row) -> Result<JobFields> {
     let path = dir.join("jobs").join(&row.id).join("result.json");
-    let record = crate::record::read(&path)?;
+    let record = crate::store::record::read(&path)?;
     let file = toml::Value::Table(record.scene)
         .try_into()
         .with_context(|| format!("{}: the job's scene does not parse", path.display()))?;
@@ -138,7 +139,7 @@ fn face_panels<'a>(fields: &'a JobFields, values: &'a [f64], range: (f64, f64)) 
 /// Writes `path` through a temporary PNG beside it, so that a reader never sees a partial picture
 /// and a failed one leaves nothing.
 fn atomic_png(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    crate::campaign::store::write_atomically_with(path, |tmp| {
+    crate::store::atomic::write_atomically_with(path, |tmp| {
         draw(tmp).with_context(|| format!("cannot draw {}", path.display()))
     })
 }

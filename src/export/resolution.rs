@@ -7,11 +7,13 @@
 //! markers, as `convergence` is.
 
 use super::plot::{self, Mark, XySeries};
-use crate::campaign::store::{JobStatus, Record, read_plan, record};
+use crate::campaign::results::read_plan;
 use crate::scene::Scene;
 use crate::solver::summary::HistorySample;
 use crate::solver::{Material, Nose, RunSummary};
 use crate::stats::richardson;
+use crate::store::record::JobStatus;
+use crate::store::records::{Record, record};
 use anyhow::{Context, Result, bail};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -110,7 +112,7 @@ fn load(dir: &Path) -> Result<(String, usize, Vec<Run>, Vec<String>)> {
     let memory = peak_memory(dir)?;
     let (mut runs, mut failed) = (Vec::new(), Vec::new());
     for job in &plan.jobs {
-        let r = match record(dir, job, &plan.hash) {
+        let r = match record(dir, &job.id, &plan.hash) {
             Record::Committed(r) => r,
             Record::Missing => continue,
             Record::Corrupt(path, why) => bail!("{}: {why}", path.display()),

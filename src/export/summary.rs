@@ -5,14 +5,14 @@
 
 use super::csv_text::csv_text;
 use crate::campaign::spec::NULL_FIELD;
-use crate::campaign::store::JobStatus;
 use crate::campaign::{Job, Plan};
 use crate::metrics::Metrics;
 use crate::metrics::{CRACKED_DAMAGE, cracks};
-use crate::record::RunRecord;
 use crate::scene::Scene;
 use crate::solver::RunSummary;
 use crate::stats::{self, MetricStats, Outcome};
+use crate::store::record::{JobStatus, RunRecord};
+use crate::store::records::{Record, record};
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -104,8 +104,8 @@ pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
     let mut null_cracked: BTreeMap<String, Vec<Vec<bool>>> = BTreeMap::new();
     let mut interfaces: Vec<Option<Vec<bool>>> = Vec::new();
     for job in &plan.jobs {
-        // Only a sound record of this job under this plan (`store::record`; export names the others).
-        let crate::campaign::store::Record::Committed(r) = crate::campaign::store::record(dir, job, &plan.hash) else {
+        // Only a sound record of this job under this plan (`store::records`; export names the others).
+        let Record::Committed(r) = record(dir, &job.id, &plan.hash) else {
             continue;
         };
         let metrics: BTreeMap<String, f64> = METRICS

@@ -6,7 +6,7 @@
 
 use super::plot::{self, Mark, XySeries};
 use super::summary::{self, Row};
-use crate::campaign::store::read_plan;
+use crate::campaign::results::read_plan;
 use crate::stats::ballistic::{self, RechtIpson};
 use anyhow::{Context, Result, bail};
 use std::collections::BTreeMap;

@@ -3,13 +3,13 @@
 //! A frame that cannot be written stops the frames, not the run; the error comes back from `finish`,
 //! after the caller has saved the run's results. Does not write result files.
 
-use crate::campaign::store::write_atomically;
 use crate::export::vtk;
 use crate::scene::Scene;
 use crate::solver::ProjectileShape;
 use crate::solver::Simulation;
 use crate::solver::symmetry::Flip;
 use crate::solver::tensor::Vec3;
+use crate::store::atomic::write_atomically;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 

@@ -4,11 +4,10 @@
 
 use super::interrupt;
 use crate::campaign::Job;
-use crate::campaign::store::JobStatus;
 use crate::metrics::{self, Metrics};
-use crate::record::{Outcome, RunFailure};
 use crate::scene::{Scene, SceneError};
 use crate::solver::{RunSummary, Simulation, StopReason};
+use crate::store::record::{Build, JobStatus, Outcome, RunFailure, RunRecord, SCHEMA_VERSION};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -95,5 +94,37 @@ pub fn outcome(run: &Result<JobRun, RunFailure>, deadline_s: Option<f64>, wall_t
         setup_wall_time_s: ran.map(|r| r.setup_wall_time_s),
         summary: ran.map(|r| &r.summary),
         metrics: ran.map(|r| &r.metrics),
+    }
+}
+
+// Here, not in the store, because a record is made from a planned job: the store knows jobs by id.
+impl RunRecord {
+    /// The record of `job` of the plan `plan_hash`, as this binary writes it; `result_of` names the
+    /// job whose run it is, when it is not its own.
+    pub fn new(job: &Job, plan_hash: &str, outcome: Outcome, result_of: Option<&str>) -> RunRecord {
+        RunRecord {
+            schema_version: SCHEMA_VERSION,
+            tool: "heterosph".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            build: Build::current(),
+            job_id: job.id.clone(),
+            plan_hash: plan_hash.into(),
+            index: job.index,
+            status: outcome.status,
+            failure: outcome.failure,
+            field: job.field.clone(),
+            replicate: job.replicate,
+            seed: job.seed,
+            seed_hex: format!("{:016x}", job.seed),
+            cell: job.cell.clone(),
+            sample_point: job.sample_point,
+            sample: job.sample.clone(),
+            result_of: result_of.map(str::to_string),
+            wall_time_s: outcome.wall_time_s,
+            setup_wall_time_s: outcome.setup_wall_time_s,
+            summary: outcome.summary.cloned(),
+            metrics: outcome.metrics.cloned(),
+            scene: job.scene.clone(),
+        }
     }
 }

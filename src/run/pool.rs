@@ -4,11 +4,11 @@
 
 use super::interrupt;
 use super::job::{self, JobRun};
+use crate::campaign::results::Store;
 use crate::campaign::spec::Output;
-use crate::campaign::store::{JobStatus, Store};
 use crate::campaign::{Job, Plan};
 use crate::metrics::Fate;
-use crate::record::{RunFailure, RunRecord};
+use crate::store::record::{JobStatus, RunFailure, RunRecord};
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;

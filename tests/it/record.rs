@@ -3,10 +3,10 @@
 
 use crate::support::{heterosph, repo_path, temp_dir};
 use heterosph::campaign::plan;
-use heterosph::campaign::store::JobStatus;
+
 use heterosph::metrics::Metrics;
-use heterosph::record::{self, Outcome, RunFailure, RunRecord};
 use heterosph::solver::RunSummary;
+use heterosph::store::record::{self, JobStatus, Outcome, RunFailure, RunRecord};
 use serde_json::{Value, json};
 use std::path::Path;
 use std::process::Command;

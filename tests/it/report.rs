@@ -73,7 +73,7 @@ fn report_draws_every_picture_of_a_tiny_campaign() {
     // The tiny runs end with the rod still inside: V_r is not known, and the damage is.
     assert!(md.contains("| random |  | damaged_fraction_1 | 2 |"), "{md}");
     assert!(!md.contains("| random |  | residual_velocity_m_s |"), "{md}");
-    let plan = heterosph::campaign::store::read_plan(&out).unwrap();
+    let plan = heterosph::campaign::results::read_plan(&out).unwrap();
     for job in &plan.jobs {
         assert!(md.contains(&format!("| {} | {} | {} |", job.index, job.id, job.field)), "job {} missing", job.id);
     }

@@ -4,13 +4,13 @@
 
 use crate::support::repo_path;
 use heterosph::campaign::sample::{Sample, SampleFile};
-use heterosph::campaign::store::JobStatus;
+
 use heterosph::campaign::{Campaign, plan};
 use heterosph::export::summary;
 use heterosph::metrics::{Fate, Metrics, ProjectileOutcome};
-use heterosph::record::{Outcome, RunRecord};
 use heterosph::solver::RunSummary;
 use heterosph::stats::ks_two_sample_p;
+use heterosph::store::record::{JobStatus, Outcome, RunRecord};
 use std::path::{Path, PathBuf};
 
 /// One parameter of each distribution and both lognormal forms.

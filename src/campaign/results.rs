@@ -1,99 +1,16 @@
-//! The results directory of a campaign (its layout: README.md): the campaign copy, the plan, the
-//! manifest, and one directory per job whose `result.json` is the commit point. Files are the truth:
-//! a job is done when its result.json is there, parses and carries the plan's hash. Every write is
-//! atomic and durable (temporary file in the same directory, fsync, rename, fsync of the directory).
+//! A campaign's results directory (its layout: README.md): the campaign copy, the plan, the manifest,
+//! and one directory per job, written through the store (`crate::store`: atomic writes, the records)
+//! under the locks that keep a second run of the same jobs out. What is committed is read from the
+//! files alone (`store::records`).
 
 use super::plan::{Job, Plan};
 use super::shard::Shard;
-pub use crate::record::JobStatus;
-use crate::record::RunRecord;
+use crate::store::atomic::{create_atomically, is_temporary, write_atomically, write_temporary};
+use crate::store::record::JobStatus;
+use crate::store::records::{self, Status};
 use anyhow::{Context, Result, bail};
-use serde::Serialize;
 use std::fs::File;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use tempfile::NamedTempFile;
-
-/// Writes a temporary file beside `path`, syncs it and renames it over `path`, so that a reader
-/// sees the old file or the whole new one, never a part. The temporary's name is random, so
-/// concurrent writers (shards on a shared filesystem) never share one.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomically_with(path, |tmp| {
-        std::fs::write(tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))
-    })
-}
-
-/// Writes `path` through `write` on a temporary file beside it, then renames it into place; the
-/// temporary is removed if anything fails (a full disk leaves nothing behind). Durable once it
-/// returns: the file's bytes are synced before the rename (whoever wrote them: polars, the PNG
-/// encoder), and the directory after it, so that a crash or a power cut cannot leave the new name
-/// pointing at an empty file, or lose a committed job.
-pub fn write_atomically_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let tmp = temporary(path)?;
-    write(tmp.path())?;
-    // fsync syncs the file, whichever handle wrote it.
-    tmp.as_file().sync_all().with_context(|| format!("cannot sync {}", tmp.path().display()))?;
-    tmp.persist(path)
-        .map_err(|e| e.error)
-        .with_context(|| format!("cannot rename a temporary to {}", path.display()))?;
-    sync_directory_of(path)
-}
-
-/// Syncs the directory that holds `path`, so that a rename or a link into it survives a crash.
-fn sync_directory_of(path: &Path) -> Result<()> {
-    File::open(directory_of(path))
-        .and_then(|d| d.sync_all())
-        .with_context(|| format!("cannot sync the directory {}", directory_of(path).display()))
-}
-
-fn directory_of(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
-
-/// Writes `path` only if it does not exist yet, atomically and race-free: the whole file is written
-/// under a temporary name and moved into place without replacing, which fails if another writer got
-/// there first. Returns whether this call created it.
-pub fn create_atomically(path: &Path, bytes: &[u8]) -> Result<bool> {
-    let tmp = write_temporary(path, bytes)?;
-    match tmp.persist_noclobber(path) {
-        Ok(_) => sync_directory_of(path).map(|()| true),
-        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
-        Err(e) => Err(e.error).with_context(|| format!("cannot move a temporary to {}", path.display())),
-    }
-}
-
-/// A new, empty temporary file beside `path`, hidden, `.NAME.RANDOM.tmp.EXT` (keeping the extension
-/// for writers that choose the format by it: PNG); removed when dropped unless persisted. Its mode
-/// is that of a file the user creates (0666 less the umask), not tempfile's private 0600: results
-/// on a shared filesystem stay readable by the group.
-fn temporary(path: &Path) -> Result<NamedTempFile> {
-    use std::os::unix::fs::PermissionsExt;
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("file");
-    let ext = path.extension().and_then(|e| e.to_str()).map_or(String::new(), |e| format!(".{e}"));
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(&format!(".tmp{ext}"))
-        .permissions(std::fs::Permissions::from_mode(0o666))
-        .tempfile_in(directory_of(path))
-        .with_context(|| format!("cannot create a temporary file beside {}", path.display()))
-}
-
-/// Whether a file name is one of `temporary`'s.
-fn is_temporary(name: &str) -> bool {
-    name.starts_with('.') && name.contains(".tmp")
-}
-
-/// A synced temporary file beside `path` holding `bytes`; none is left if the write fails.
-fn write_temporary(path: &Path, bytes: &[u8]) -> Result<NamedTempFile> {
-    let mut tmp = temporary(path)?;
-    tmp.write_all(bytes)
-        .and_then(|()| tmp.as_file().sync_all())
-        .with_context(|| format!("cannot write {}", tmp.path().display()))?;
-    Ok(tmp)
-}
 
 /// A campaign's results directory, with the locks that keep a second `submit` or `resume` of the same
 /// jobs out: a whole-plan run holds `campaign.lock` alone; a shard holds it shared, beside the other
@@ -105,18 +22,6 @@ pub struct Store {
     pub dir: PathBuf,
     pub shard: Option<Shard>,
     _locks: Vec<File>,
-}
-
-/// What the directory holds, counted from the result files alone.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Status {
-    pub done: usize,
-    pub failed: usize,
-    /// The jobs to run: none committed yet, or a corrupt record.
-    pub pending: usize,
-    pub total: usize,
-    /// The corrupt records among the pending, each "FILE: why" (`Record::Corrupt`).
-    pub corrupt: Vec<String>,
 }
 
 impl Store {
@@ -176,7 +81,7 @@ impl Store {
 
     /// The committed status of a job, if its result.json is there, reads and belongs to this plan.
     pub fn committed(&self, job: &Job, plan_hash: &str) -> Option<JobStatus> {
-        committed(&self.dir, job, plan_hash)
+        records::committed(&self.dir, &job.id, plan_hash)
     }
 
     /// The jobs this store runs: the whole plan, or the store's shard of it.
@@ -233,7 +138,7 @@ impl Store {
 
     /// Counts over this store's jobs (its shard's, when it has one).
     pub fn status(&self, plan: &Plan) -> Status {
-        status_of_jobs(&self.dir, &plan.hash, self.jobs(plan))
+        records::status_of_jobs(&self.dir, &plan.hash, self.jobs(plan).into_iter().map(|j| j.id.as_str()))
     }
 }
 
@@ -272,68 +177,8 @@ pub fn record_plan(dir: &Path, campaign_text: &str, plan: &Plan) -> Result<()> {
     Ok(())
 }
 
-/// What a job's result.json under `dir` is, as every reader sees it.
-pub enum Record {
-    /// None there, or one committed under an earlier plan (a changed campaign): the job is to run.
-    Missing,
-    /// The record as read (`record::parse`), so that no reader reads it twice.
-    Committed(Box<RunRecord>),
-    /// A file that cannot be this job's result (truncated, garbage, another job's, a version or a
-    /// field this build cannot read, an ok result without its metrics): the file, and why. The job is
-    /// to run again.
-    Corrupt(PathBuf, String),
-}
-
-/// Reads the record of `job`. A record must name the job's id, which is the digest of its resolved
-/// scene and seed, so a copy of another job's result is refused.
-pub fn record(dir: &Path, job: &Job, plan_hash: &str) -> Record {
-    let path = dir.join("jobs").join(&job.id).join("result.json");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(text) => text,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Record::Missing,
-        Err(e) => return Record::Corrupt(path, format!("cannot be read ({e})")),
-    };
-    let record = match crate::record::parse(&text) {
-        Ok(r) => r,
-        Err(why) => return Record::Corrupt(path, why),
-    };
-    if record.job_id != job.id {
-        return Record::Corrupt(path, format!("is the record of job {}, not of {}", record.job_id, job.id));
-    }
-    if record.plan_hash != plan_hash {
-        return Record::Missing;
-    }
-    Record::Committed(Box::new(record))
-}
-
-/// A job's committed status under `dir`, if its result.json is a sound record of it under the plan.
-pub fn committed(dir: &Path, job: &Job, plan_hash: &str) -> Option<JobStatus> {
-    match record(dir, job, plan_hash) {
-        Record::Committed(r) => Some(r.status),
-        Record::Missing | Record::Corrupt(..) => None,
-    }
-}
-
 /// Counts done, failed and pending jobs of `plan` from the files under `dir` (no lock needed): every
 /// shard's results, since they all live in the same job directories.
 pub fn status_of(dir: &Path, plan: &Plan) -> Status {
-    status_of_jobs(dir, &plan.hash, plan.jobs.iter())
-}
-
-/// Counts over some of a plan's jobs (one shard's).
-pub fn status_of_jobs<'a>(dir: &Path, plan_hash: &str, jobs: impl IntoIterator<Item = &'a Job>) -> Status {
-    let mut s = Status::default();
-    for job in jobs {
-        s.total += 1;
-        match record(dir, job, plan_hash) {
-            Record::Committed(r) if r.status == JobStatus::Ok => s.done += 1,
-            Record::Committed(..) => s.failed += 1,
-            Record::Missing => s.pending += 1,
-            Record::Corrupt(path, why) => {
-                s.pending += 1;
-                s.corrupt.push(format!("{}: {why}", path.display()));
-            }
-        }
-    }
-    s
+    records::status_of_jobs(dir, &plan.hash, plan.jobs.iter().map(|j| j.id.as_str()))
 }

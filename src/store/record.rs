@@ -1,10 +1,10 @@
 //! result.json: the one record of a run. `simulate` and every campaign job write it through
-//! [`RunRecord`], and every reader (store, export, report, convergence) reads it back through
-//! [`parse`], so its shape is one by construction. The record carries a `schema_version`: a file of
-//! an older version is upgraded here, explicitly, or refused with a message naming the version; a
-//! missing or mistyped field is an error that names it (never a NaN column).
+//! [`RunRecord`] (made from a job and its outcome by `run::job`, since the store knows no plans), and
+//! every reader (store, export, report, convergence) reads it back through [`parse`], so its shape is
+//! one by construction. The record carries a `schema_version`: a file of an older version is upgraded
+//! here, explicitly, or refused with a message naming the version; a missing or mistyped field is an
+//! error that names it (never a NaN column).
 
-use crate::campaign::Job;
 use crate::metrics::Metrics;
 use crate::nan;
 use crate::solver::RunSummary;
@@ -141,35 +141,6 @@ pub struct Outcome<'a> {
 }
 
 impl RunRecord {
-    /// The record of `job` of the plan `plan_hash`, as this binary writes it; `result_of` names the
-    /// job whose run it is, when it is not its own.
-    pub fn new(job: &Job, plan_hash: &str, outcome: Outcome, result_of: Option<&str>) -> RunRecord {
-        RunRecord {
-            schema_version: SCHEMA_VERSION,
-            tool: "heterosph".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            build: Build::current(),
-            job_id: job.id.clone(),
-            plan_hash: plan_hash.into(),
-            index: job.index,
-            status: outcome.status,
-            failure: outcome.failure,
-            field: job.field.clone(),
-            replicate: job.replicate,
-            seed: job.seed,
-            seed_hex: format!("{:016x}", job.seed),
-            cell: job.cell.clone(),
-            sample_point: job.sample_point,
-            sample: job.sample.clone(),
-            result_of: result_of.map(str::to_string),
-            wall_time_s: outcome.wall_time_s,
-            setup_wall_time_s: outcome.setup_wall_time_s,
-            summary: outcome.summary.cloned(),
-            metrics: outcome.metrics.cloned(),
-            scene: job.scene.clone(),
-        }
-    }
-
     /// The failure in words ("" when ok), for logs and tables.
     pub fn reason(&self) -> String {
         self.failure.as_ref().map(RunFailure::describe).unwrap_or_default()
