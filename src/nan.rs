@@ -1,4 +1,4 @@
-//! How the result record's fields read (record.rs and the types it holds). A field must be there:
+//! How the result record's fields read (store/record.rs and the types it holds). A field must be there:
 //! serde would read a missing `Option` as none (`present` refuses that), and a missing number has no
 //! default. JSON has no NaN, so serde_json writes
 //! it as null (a residual velocity that is not known, an index of an undamaged plate); null reads

@@ -71,7 +71,7 @@ for name in names:
         continue
     record = json.loads(path.read_text())
     if record.get("schema_version") not in (2, 3):
-        sys.exit(f"{path}: schema version {record.get('schema_version', 1)}; this script reads versions 2 and 3 (src/record.rs)")
+        sys.exit(f"{path}: schema version {record.get('schema_version', 1)}; this script reads versions 2 and 3 (src/store/record.rs)")
     r = record["summary"]
     stop = r["stop_reason"]
     stop = stop["kind"] + (f" ({stop['detail']})" if stop.get("detail") else "")

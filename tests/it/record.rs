@@ -1,4 +1,4 @@
-//! The result record (src/record.rs): one shape whoever writes it, read back whole, with the code's
+//! The result record (src/store/record.rs): one shape whoever writes it, read back whole, with the code's
 //! provenance; older versions upgraded or refused, a missing field named.
 
 use crate::support::{heterosph, repo_path, temp_dir};
