@@ -1,12 +1,12 @@
-//! The result record (src/record.rs): one shape whoever writes it, read back whole, with the code's
+//! The result record (src/store/record.rs): one shape whoever writes it, read back whole, with the code's
 //! provenance; older versions upgraded or refused, a missing field named.
 
 use crate::support::{heterosph, repo_path, temp_dir};
 use heterosph::campaign::plan;
-use heterosph::campaign::store::JobStatus;
+
 use heterosph::metrics::Metrics;
-use heterosph::record::{self, Outcome, RunFailure, RunRecord};
 use heterosph::solver::RunSummary;
+use heterosph::store::record::{self, JobStatus, Outcome, RunFailure, RunRecord};
 use serde_json::{Value, json};
 use std::path::Path;
 use std::process::Command;

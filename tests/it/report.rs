@@ -76,7 +76,7 @@ fn report_draws_every_picture_of_a_tiny_campaign() {
     assert!(section("residual_velocity_m_s").is_none(), "{md}");
     // Without a null group the report says that no difference can be told from the discretisation's.
     assert!(md.contains("**No null group**"), "{md}");
-    let plan = heterosph::campaign::store::read_plan(&out).unwrap();
+    let plan = heterosph::campaign::results::read_plan(&out).unwrap();
     for job in &plan.jobs {
         assert!(md.contains(&format!("| {} | {} | {} |", job.index, job.id, job.field)), "job {} missing", job.id);
     }
