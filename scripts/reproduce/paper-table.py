@@ -48,9 +48,9 @@ def interval(r, prefix, style):
 
 
 def tost(r, prefix, style):
-    if r[prefix + "margin"] == "":
+    if r[prefix + "margin"] == "" or r[prefix + "tost_p"] == "":
         return ""
-    return f"{p(r[prefix + 'tost_p'])} (±{value(r[prefix + 'margin'], style)})"
+    return f"{p(r[prefix + 'tost_p'])} (±{value(r[prefix + 'margin'], style.replace('+', ''))})"
 
 
 def verdict(r, prefix):
@@ -98,7 +98,8 @@ def main(directory):
             f = lambda k: value(r[k], style)
             ci = f"{f('ci_lo')} to {f('ci_hi')}" if r["ci_lo"] not in ("", "NaN") else ""
             pi = f"{f('pi_lo')} to {f('pi_hi')}" if r["pi_lo"] not in ("", "NaN") else ""
-            std = " (no variation)" if r["variation"] == "none" else ("" if r["std"] in ("", "NaN") else f" ± {f('std')}")
+            spread = value(r["std"], style.replace("+", ""))
+            std = " (no variation)" if r["variation"] == "none" else ("" if spread == "" else f" ± {spread}")
             null = ["", "", "", "", "", "", "", "", ""]
             if r["null_design"]:
                 design = r["null_design"] + (f" ({r['null_n']})" if r["null_design"] == "paired" else "")
@@ -109,19 +110,20 @@ def main(directory):
             if r["homogeneous_design"]:
                 versus = [value(r["homogeneous_difference"], style), p(r["homogeneous_p"])]
             print(f"| {field} | {r['n']} | {f('mean')}{std} | {ci} | {pi} | " + " | ".join(null + versus) + " |")
-    print("\n**Power at the margins** (the paired t test at 5 %, two-sided, unadjusted, with each field's observed")
-    print("spread of the paired differences: its power to find a difference equal to the margin, and the pairs")
-    print("that would give 80 %)\n")
-    print("| metric | margin | field type | pairs | spread of the differences | power at the margin | n for 80 % |")
-    print("|---|---|---|---|---|---|---|")
+    print("\n**Power at the margins** (the paired t test, two-sided, at the level over the family's size, the")
+    print("Bonferroni level of Holm's first step, with each field's observed spread of the paired differences:")
+    print("its power to find a difference equal to the margin, and the pairs that would give 80 %)\n")
+    print("| metric | margin | field type | pairs | spread of the differences | level | power at the margin | n for 80 % |")
+    print("|---|---|---|---|---|---|---|---|")
     for metric, title, style in METRICS:
         for field in FIELDS[2:]:
             r = by.get((field, metric))
-            if r is None or r["null_margin"] == "" or r["null_spread"] == "":
+            if r is None or r["null_margin"] == "" or r["null_power_at_margin"] == "":
                 continue
+            plain = style.replace("+", "")
             print(
-                f"| {metric} | {value(r['null_margin'], style)} | {field} | {r['null_n']} | {value(r['null_spread'], style)} "
-                f"| {float(r['null_power_at_margin']):.2f} | {r['null_n_for_margin']} |"
+                f"| {metric} | {value(r['null_margin'], plain)} | {field} | {r['null_n']} | {value(r['null_spread'], plain)} "
+                f"| {float(r['null_power_level']):.2g} | {float(r['null_power_at_margin']):.2f} | {r['null_n_for_margin']} |"
             )
     energy(directory)
 

@@ -31,7 +31,6 @@ fn interval(c: &Comparison) -> String {
 fn tost(c: &Comparison) -> String {
     match (c.tost_p, c.margin) {
         (Some(t), Some(m)) => format!("{} (±{})", p(Some(t)), number(m)),
-        (None, Some(m)) => format!("(±{})", number(m)),
         _ => String::new(),
     }
 }
@@ -41,7 +40,7 @@ fn verdict(c: &Comparison) -> String {
     if c.verdict == crate::stats::compare::Verdict::Undecided
         && let Some(n) = c.n_for_margin
     {
-        let _ = write!(v, ": {n} pairs for 80 % power at the margin");
+        let _ = write!(v, ": {n} for 80 % power at the margin");
     }
     v
 }
@@ -99,7 +98,8 @@ pub fn markdown(stats: &Statistics) -> String {
              paired: the paired mean difference with its t interval (paired t), the Wilcoxon signed-rank p (exact at \
              small n) and r, the correlation of the pairs. The family is every field type x metric against the null \
              ({} comparisons{}); *beyond the noise* is {adjust} below {level}. TOST tests equivalence within the \
-             metric's declared margin; without a margin, no equivalence can be shown. Intervals are at {:.0} %.\n",
+             metric's declared margin; without a margin, or for a single run, no equivalence can be shown. The n \
+             for 80 % power at the margin is at the level over the family's size. Intervals are at {:.0} %.\n",
             stats.family_size,
             if stats.left_out.is_empty() {
                 String::new()
@@ -142,7 +142,8 @@ pub fn markdown(stats: &Statistics) -> String {
             let range = |lo: f64, hi: f64| {
                 if lo.is_finite() { format!("{} to {}", number(lo), number(hi)) } else { String::new() }
             };
-            let null = r.vs_null.as_ref().map_or("| | | | | | | | | |".to_string(), |c| {
+            // Nine cells against the null and two against the homogeneous run, each closed by its pipe.
+            let null = r.vs_null.as_ref().map_or(" |".repeat(9), |c| {
                 format!(
                     "{} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     if c.design == Design::Paired { format!("paired ({})", c.n) } else { c.design.name().into() },
@@ -159,10 +160,10 @@ pub fn markdown(stats: &Statistics) -> String {
             let homogeneous = r
                 .vs_homogeneous
                 .as_ref()
-                .map_or("| |".to_string(), |c| format!("{} | {} |", number(c.difference), p(c.p)));
+                .map_or(" |".repeat(2), |c| format!(" {} | {} |", number(c.difference), p(c.p)));
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {spread} | {} | {} | {null} {homogeneous}",
+                "| {} | {} | {} | {spread} | {} | {} | {null}{homogeneous}",
                 r.field,
                 r.point,
                 r.n,

@@ -63,6 +63,7 @@ fn comparison_columns(prefix: &str, of: &[Option<&Comparison>], table: &mut Tabl
         ("tost_p", number(&|c| c.tost_p)),
         ("power_at_margin", number(&|c| c.power_at_margin)),
         ("n_for_margin", Values::Count(of.iter().map(|c| c.and_then(|c| c.n_for_margin.map(|n| n as u64))).collect())),
+        ("power_level", number(&|c| c.power_level)),
         ("verdict", text(&|c| c.verdict.name().into())),
     ];
     table.extend(columns.into_iter().map(|(name, values)| (format!("{prefix}{name}"), values)));

@@ -51,7 +51,8 @@ pub enum Verdict {
     DiffersWithinMargin,
     /// Neither: undecided at this n (`n_for_margin` says what n would decide it).
     Undecided,
-    /// Not beyond the noise, and no margin was declared to test equivalence against.
+    /// Not beyond the noise, and no equivalence to test: no margin was declared, or one of the two
+    /// is a single run, whose spread is not known.
     NotBeyondNoise,
     /// Outside the family (against the homogeneous run): reported, not judged.
     NotJudged,
@@ -65,7 +66,7 @@ impl Verdict {
             Verdict::Equivalent => "equivalent",
             Verdict::DiffersWithinMargin => "differs within the margin",
             Verdict::Undecided => "undecided at this n",
-            Verdict::NotBeyondNoise => "not beyond the noise (no margin)",
+            Verdict::NotBeyondNoise => "not beyond the noise",
             Verdict::NotJudged => "not judged",
         }
     }
@@ -102,10 +103,13 @@ pub struct Comparison {
     pub margin: Option<f64>,
     /// TOST against ±margin: below the level, the difference is within the margin.
     pub tost_p: Option<f64>,
-    /// The primary test's power (unadjusted, two-sided, at the level) to find a difference equal to
-    /// the margin with this spread and n, and the n that would give it 80 %.
+    /// The primary test's power (two-sided, at `power_level`) to find a difference equal to the
+    /// margin with this spread and n, and the n that would give it 80 %. In the family the level is
+    /// the declared one over the family's size, Bonferroni's, which Holm's first step uses: a lower
+    /// bound on the power of the adjusted test; outside it the level itself.
     pub power_at_margin: Option<f64>,
     pub n_for_margin: Option<usize>,
+    pub power_level: Option<f64>,
     /// Whether the comparison is in the declared family, and its adjusted p-values there.
     pub in_family: bool,
     pub p_holm: Option<f64>,
@@ -170,6 +174,7 @@ fn blank(against: &str, design: Design, n: usize, difference: f64, margin: Optio
         tost_p: None,
         power_at_margin: None,
         n_for_margin: None,
+        power_level: None,
         in_family: false,
         p_holm: None,
         q_bh: None,
@@ -177,15 +182,8 @@ fn blank(against: &str, design: Design, n: usize, difference: f64, margin: Optio
     }
 }
 
-/// The margin's power and sample size for a spread, where both are known.
 fn with_power(mut c: Comparison, level: f64) -> Comparison {
-    if let Some(margin) = c.margin
-        && c.spread.is_finite()
-        && c.spread > 0.0
-    {
-        c.power_at_margin = power::paired_t_power(c.n, margin / c.spread, level);
-        c.n_for_margin = power::paired_t_sample_size(margin / c.spread, level, 0.8);
-    }
+    c.size(level);
     c
 }
 
@@ -264,6 +262,18 @@ pub fn against_zero(values: &[f64], level: f64, margin: Option<f64>) -> Option<C
 }
 
 impl Comparison {
+    /// The margin's power and sample size at `level` for the spread, where both are known.
+    pub fn size(&mut self, level: f64) {
+        if let Some(margin) = self.margin
+            && self.spread.is_finite()
+            && self.spread > 0.0
+        {
+            self.power_at_margin = power::paired_t_power(self.n, margin / self.spread, level);
+            self.n_for_margin = power::paired_t_sample_size(margin / self.spread, level, 0.8);
+            self.power_level = Some(level);
+        }
+    }
+
     /// Whether it can join a family: a p-value to adjust (not a group without variation).
     pub fn testable(&self) -> bool {
         self.p.is_some() && self.verdict != Verdict::NoVariation
@@ -277,11 +287,12 @@ impl Comparison {
         }
         let beyond = adjusted.is_some_and(|p| p < level);
         let within = self.tost_p.is_some_and(|p| p < level);
+        let testable = self.tost_p.is_some();
         self.verdict = match (beyond, within) {
             (true, false) => Verdict::Differs,
             (false, true) => Verdict::Equivalent,
             (true, true) => Verdict::DiffersWithinMargin,
-            (false, false) if self.margin.is_some() => Verdict::Undecided,
+            (false, false) if testable => Verdict::Undecided,
             (false, false) => Verdict::NotBeyondNoise,
         };
     }

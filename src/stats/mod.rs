@@ -246,6 +246,7 @@ pub fn aggregate(outcomes: &[Outcome], analysis: &Analysis) -> Statistics {
     let family_size = members.len();
     for (c, (h, q)) in members.iter_mut().zip(holm.into_iter().zip(bh)) {
         (c.p_holm, c.q_bh) = (Some(h), Some(q));
+        c.size(analysis.level / family_size as f64);
         let adjusted = match analysis.adjust {
             Adjustment::Holm => h,
             Adjustment::Bh => q,
@@ -273,6 +274,7 @@ pub fn aggregate(outcomes: &[Outcome], analysis: &Analysis) -> Statistics {
                 .and_then(|r| r.vs_null.as_ref());
             if let Some(m) = member.filter(|m| m.in_family) {
                 (c.in_family, c.p_holm, c.q_bh) = (true, m.p_holm, m.q_bh);
+                c.size(analysis.level / family_size as f64);
                 let adjusted = match analysis.adjust {
                     Adjustment::Holm => m.p_holm,
                     Adjustment::Bh => m.q_bh,
