@@ -121,7 +121,6 @@ pub fn markdown(stats: &Statistics) -> String {
                homogeneous run only.\n\n";
     }
     let mut metrics: Vec<&str> = stats.rows.iter().map(|r| r.metric.as_str()).collect();
-    metrics.dedup();
     metrics.sort();
     metrics.dedup();
     for metric in metrics {
