@@ -55,6 +55,10 @@ fn comparison_columns(prefix: &str, of: &[Option<&Comparison>], table: &mut Tabl
             text(&|c| c.wilcoxon_exact.map_or("", |e| if e { "exact" } else { "normal approximation" }).into()),
         ),
         ("mann_whitney_p", number(&|c| c.mann_whitney_p)),
+        (
+            "mann_whitney_method",
+            text(&|c| c.mann_whitney_exact.map_or("", |e| if e { "exact" } else { "normal approximation" }).into()),
+        ),
         ("ks_p", number(&|c| c.ks_p)),
         ("ks_method", text(&|c| c.ks_exact.map_or("", |e| if e { "exact" } else { "asymptotic" }).into())),
         ("correlation", number(&|c| c.correlation)),

@@ -1,14 +1,12 @@
 //! One group of runs against another for one metric (docs/ENSEMBLE.md §3). The design decides the
 //! test: runs paired on their packing are compared by their paired differences (paired t, Wilcoxon
-//! signed-rank); independent groups by Welch's t (with Mann-Whitney and exact KS beside it); a group
+//! signed-rank); independent groups by Welch's t (with exact Mann-Whitney and KS beside it); a group
 //! of one run by the other group's prediction interval, not its mean's confidence interval. Each
 //! comparison carries its margin's equivalence test and power, and, once its family is adjusted
 //! (`judge`), its verdict.
 
-use super::{equivalence, ks, paired, power, prediction};
+use super::{equivalence, ks, mann_whitney, paired, power, prediction};
 use serde::Serialize;
-use statrs::stats_tests::Alternative;
-use statrs::stats_tests::mannwhitneyu::{MannWhitneyUMethod, mannwhitneyu};
 
 /// How the two groups' runs relate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -91,8 +89,9 @@ pub struct Comparison {
     /// Paired or against zero: the signed-rank test, exact at small n.
     pub wilcoxon_p: Option<f64>,
     pub wilcoxon_exact: Option<bool>,
-    /// Unpaired: Mann-Whitney U (normal approximation with continuity correction) and KS.
+    /// Unpaired: Mann-Whitney U and KS, each exact at small n.
     pub mann_whitney_p: Option<f64>,
+    pub mann_whitney_exact: Option<bool>,
     pub ks_p: Option<f64>,
     pub ks_exact: Option<bool>,
     /// Paired: Pearson's correlation of the pairs, how much of the noise the pairing takes out.
@@ -166,6 +165,7 @@ fn blank(against: &str, design: Design, n: usize, difference: f64, margin: Optio
         wilcoxon_p: None,
         wilcoxon_exact: None,
         mann_whitney_p: None,
+        mann_whitney_exact: None,
         ks_p: None,
         ks_exact: None,
         correlation: None,
@@ -229,12 +229,9 @@ pub fn compare(group: Runs, reference: Runs, against: &str, level: f64, margin: 
         return Some(c);
     };
     (c.ci_lo, c.ci_hi, c.method, c.p) = (t.lo, t.hi, "Welch t", Some(t.p));
-    // The normal approximation with continuity correction (scipy's "asymptotic"): statrs 0.19's
-    // exact branch returns the complement for equal group sizes.
-    c.mann_whitney_p =
-        mannwhitneyu(a, b, MannWhitneyUMethod::AsymptoticInclContinuityCorrection, Alternative::TwoSided)
-            .ok()
-            .map(|r| r.1);
+    if let Some(u) = mann_whitney::mann_whitney(a, b) {
+        (c.mann_whitney_p, c.mann_whitney_exact) = (Some(u.p), Some(u.exact));
+    }
     if let Some(k) = ks::ks_two_sample(a, b) {
         (c.ks_p, c.ks_exact) = (Some(k.p), Some(k.exact));
     }

@@ -12,6 +12,7 @@ pub mod claims;
 pub mod compare;
 pub mod equivalence;
 pub mod ks;
+pub mod mann_whitney;
 pub mod multiplicity;
 pub mod paired;
 pub mod power;

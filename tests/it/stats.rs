@@ -176,12 +176,12 @@ fn copies_of_one_simulation_are_one_sample_and_unpaired_groups_get_welch() {
     let c = get(&s, "random", "x").vs_null.as_ref().unwrap();
     // scipy: st.ttest_ind([10, 11, 12], [0, 1, 2], equal_var=False): pvalue 2.552167494419e-4,
     // confidence_interval(0.95) = (7.733042064472, 12.266957935528); st.ks_2samp(...).pvalue = 0.1
-    // (exact), st.mannwhitneyu(..., method="asymptotic").pvalue = 0.08085559837.
+    // (exact), st.mannwhitneyu(..., method="exact").pvalue = 0.1 (2 of the 20 splits as extreme).
     assert_eq!((c.design, c.method), (Design::Unpaired, "Welch t"));
     // 1e-10: closed forms in f64 on small integers.
     assert!((c.p.unwrap() - 2.552167494419e-4).abs() < 1e-10 && (c.ci_lo - 7.733042064472).abs() < 1e-10, "{c:?}");
     assert!((c.ks_p.unwrap() - 0.1).abs() < 1e-12 && c.ks_exact == Some(true), "{c:?}");
-    assert!((c.mann_whitney_p.unwrap() - 0.08085559837).abs() < 1e-10, "{c:?}");
+    assert!((c.mann_whitney_p.unwrap() - 0.1).abs() < 1e-12 && c.mann_whitney_exact == Some(true), "{c:?}");
 }
 
 fn claim(name: &str, fields: &[&str], against: Against, expect: Expect, margin: f64) -> Claim {

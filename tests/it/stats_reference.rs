@@ -1,4 +1,4 @@
-//! The statistics functions (paired and Welch t, Wilcoxon signed-rank, two-sample KS, Holm and
+//! The statistics functions (paired and Welch t, Wilcoxon signed-rank, Mann-Whitney U, two-sample KS, Holm and
 //! Benjamini-Hochberg, TOST, noncentral-t power, prediction intervals) against scipy 1.17.1. Each
 //! reference number is pasted from the Python call in the comment beside it; the vectors are like an
 //! ensemble's (residual velocities near 483.8 m/s with spreads of ~0.2, asymmetry indices near 0.06)
@@ -12,6 +12,7 @@
 
 use heterosph::stats::equivalence::{tost_one_sample, tost_welch};
 use heterosph::stats::ks::ks_two_sample;
+use heterosph::stats::mann_whitney::mann_whitney;
 use heterosph::stats::multiplicity::{benjamini_hochberg, holm};
 use heterosph::stats::paired::{one_sample_t, welch_t, wilcoxon_signed_rank};
 use heterosph::stats::power::{noncentral_t_cdf, paired_t_power, paired_t_sample_size};
@@ -354,4 +355,41 @@ fn degenerate_inputs_give_none_not_a_panic() {
     assert_eq!(prediction_interval(&same, 0.95), Some((483.8, 483.8)));
     assert_eq!(prediction_p(&same, 483.9), None);
     assert!(noncentral_t_cdf(f64::NAN, 5.0, 1.0).is_nan() && noncentral_t_cdf(1.0, 0.0, 1.0).is_nan());
+}
+
+#[test]
+fn mann_whitney_is_exact_at_ensemble_sizes_and_scipy_asymptotic_beyond() {
+    // scipy: st.mannwhitneyu([10, 11, 12], [0, 1, 2], method="exact") = (statistic 9.0, pvalue 0.1).
+    let u = mann_whitney(&[10.0, 11.0, 12.0], &[0.0, 1.0, 2.0]).unwrap();
+    assert!(u.exact && u.statistic == 9.0);
+    rel(u.p, 0.1, 1e-12);
+    // Asymmetry indices, 8 against 7, no ties: st.mannwhitneyu(c, d, method="exact") =
+    // (43.0, 0.09386169386169387). The exact p is a ratio of counts, so only the division rounds.
+    let c = [0.0612, 0.0588, 0.0701, 0.0655, 0.0549, 0.0633, 0.0690, 0.0571];
+    let d = [0.0530, 0.0604, 0.0577, 0.0512, 0.0598, 0.0566, 0.0621];
+    let u = mann_whitney(&c, &d).unwrap();
+    assert!(u.exact && u.statistic == 43.0);
+    rel(u.p, 0.09386169386169387, 1e-12);
+    // With ties the exact conditional distribution: U = st.mannwhitneyu(x, y, axis=axis,
+    // method="asymptotic").statistic; st.permutation_test((e, f), U, permutation_type="independent",
+    // n_resamples=np.inf) = (statistic 12.5, pvalue 0.2529137529137529).
+    let u = mann_whitney(&[1.0, 2.0, 2.0, 3.0, 4.0, 4.0, 5.0], &[2.0, 3.0, 3.0, 5.0, 6.0, 6.0]).unwrap();
+    assert!(u.exact && u.statistic == 12.5);
+    rel(u.p, 0.2529137529137529, 1e-12);
+    // 35 against 36 with ties (71 runs, above the exact range): st.mannwhitneyu(g, h,
+    // method="asymptotic") = (511.5, 0.17433158046094477), g and h from
+    // np.round(np.random.default_rng(3).normal(0, 1, 35), 1) and the next 36 draws of normal(0.5, 1).
+    let g = [
+        2.0, -2.6, 0.4, -0.6, -0.5, -0.2, -2.0, -0.2, -0.9, 3.3, 0.2, -0.4, -0.3, -0.7, -1.1, -0.4, 0.5, -0.2, 1.0,
+        -0.2, 0.0, 1.5, 0.5, -0.5, -0.2, 0.5, 1.9, -0.3, -0.2, 1.0, -0.9, -0.3, 0.9, 0.6, 0.1,
+    ];
+    let h = [
+        1.2, -2.3, 1.5, -0.5, -1.2, 0.8, 1.2, 0.1, -0.6, 0.5, 0.4, 1.9, 1.2, 0.7, 1.6, 0.3, -0.4, 1.1, 1.1, 0.3, -0.3,
+        0.7, -2.0, 1.2, 1.0, -1.1, 0.6, -0.5, 1.3, -1.5, -0.4, 1.2, 1.7, -1.7, 0.0, 0.8,
+    ];
+    let u = mann_whitney(&g, &h).unwrap();
+    assert!(!u.exact && u.statistic == 511.5);
+    // 1e-10: the normal tail's accuracy (paired.rs), against scipy's.
+    rel(u.p, 0.17433158046094477, 1e-10);
+    assert!(mann_whitney(&[], &[1.0]).is_none() && mann_whitney(&[f64::NAN], &[1.0]).is_none());
 }
