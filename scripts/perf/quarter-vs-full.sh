@@ -2,8 +2,9 @@
 # The per-step cost of a quarter model against the full slab it stands for, side by side: the
 # Hanchak slab (campaigns/scenes/hanchak1992-48mpa.toml) and its quarter
 # (hanchak1992-48mpa-quarter.toml) at 434 m/s to END_S, both without reference updates, run at
-# once on one thread each, pinned one per core, swapping cores every round (as ab-paired.sh).
-# Prints each run's time per step and its phase times.
+# once on one thread each, pinned one per core, swapping cores every round (ab-paired.sh, with the
+# full scene as the old side and the quarter as the new). Prints each run's time per step and its
+# phase times.
 # Usage: scripts/perf/quarter-vs-full.sh BIN THICKNESS_PARTICLES WIDTH_PARTICLES END_S [ROUNDS]
 #   e.g. scripts/perf/quarter-vs-full.sh target/release/heterosph 14 48 300e-6 2   (12.7 mm)
 #        scripts/perf/quarter-vs-full.sh target/release/heterosph 20 68 150e-6 2   (8.9 mm)
@@ -21,13 +22,4 @@ sed -e "$common" -e "s/size_m = \[0.6052, 0.6052, 0.178\]/size_m = [$full, $full
 sed -e "$common" -e "s/size_m = \[0.3026, 0.3026, 0.178\]/size_m = [$half, $half, 0.178]/" \
   -e "s/stop = \"residual_velocity\"/stop = \"damage_settled\"/" \
   campaigns/scenes/hanchak1992-48mpa-quarter.toml > "$work/quarter.toml"
-for round in $(seq "$rounds"); do
-  cores=(0 1)
-  [ $((round % 2)) = 0 ] && cores=(1 0)
-  taskset -c "${cores[0]}" "$bin" simulate "$work/full.toml" --threads 1 --out "$work/full" >"$work/full.log" 2>&1 &
-  taskset -c "${cores[1]}" "$bin" simulate "$work/quarter.toml" --threads 1 --out "$work/quarter" >"$work/quarter.log" 2>&1 &
-  wait
-  for side in full quarter; do
-    echo "round $round $side: $(grep -o -e '[0-9]* steps to' -e '([0-9.]* ms/step' -e 'ms/step in .*' "$work/$side.log" | tr '\n' ' ')"
-  done
-done
+"$(dirname "$0")/ab-paired.sh" "$bin" "$bin" "$work/full.toml" "$rounds" "$work/quarter.toml"

@@ -69,9 +69,7 @@ pub fn markdown(stats: &Statistics) -> String {
                         x.n,
                         interval(x),
                         p(x.p),
-                        p(x.p_holm.zip(x.q_bh).map(|(h, q)| {
-                            if stats.adjust == crate::stats::analysis::Adjustment::Holm { h } else { q }
-                        })),
+                        p(x.adjusted(stats.adjust)),
                         tost(x),
                         verdict(x)
                     ),

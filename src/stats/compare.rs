@@ -5,6 +5,7 @@
 //! comparison carries its margin's equivalence test and power, and, once its family is adjusted
 //! (`judge`), its verdict.
 
+use super::analysis::Adjustment;
 use super::{equivalence, ks, mann_whitney, paired, power, prediction};
 use serde::Serialize;
 
@@ -127,9 +128,9 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
+/// The sample standard deviation, exactly 0 when all values are equal (`paired::mean_var`).
 fn std(v: &[f64]) -> f64 {
-    let m = mean(v);
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)).sqrt()
+    paired::mean_var(v).map_or(f64::NAN, |(_, var)| var.sqrt())
 }
 
 fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
@@ -268,6 +269,14 @@ impl Comparison {
             self.power_at_margin = power::paired_t_power(self.n, margin / self.spread, level);
             self.n_for_margin = power::paired_t_sample_size(margin / self.spread, level, 0.8);
             self.power_level = Some(level);
+        }
+    }
+
+    /// The family's adjusted p under the declared adjustment (none outside the family).
+    pub fn adjusted(&self, adjust: Adjustment) -> Option<f64> {
+        match adjust {
+            Adjustment::Holm => self.p_holm,
+            Adjustment::Bh => self.q_bh,
         }
     }
 

@@ -26,7 +26,6 @@ use analysis::{Adjustment, Against, Analysis};
 use claims::ClaimResult;
 use compare::{Comparison, Runs};
 use serde::Serialize;
-use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// The field type every field is also compared with: the paper's reference, the material without
@@ -97,21 +96,14 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
 }
 
-/// Mean, standard deviation and the t interval of the mean at `level` (NaN below two values or
-/// without spread).
-fn describe(values: &[f64], level: f64) -> (f64, f64, f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    if values.len() < 2 {
-        return (mean, f64::NAN, f64::NAN, f64::NAN);
-    }
-    let std = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    if std == 0.0 {
-        return (mean, 0.0, f64::NAN, f64::NAN);
-    }
-    let t = StudentsT::new(0.0, 1.0, n - 1.0).map(|d| d.inverse_cdf(0.5 + level / 2.0)).unwrap_or(f64::NAN);
-    let half = t * std / n.sqrt();
-    (mean, std, mean - half, mean + half)
+/// Mean, standard deviation and the t interval of the mean at `confidence` (NaN below two values or
+/// without spread: `paired::mean_var` makes the spread exactly 0 when all values are equal).
+fn describe(values: &[f64], confidence: f64) -> (f64, f64, f64, f64) {
+    let Some((mean, var)) = paired::mean_var(values) else {
+        return (values.iter().sum::<f64>() / values.len() as f64, f64::NAN, f64::NAN, f64::NAN);
+    };
+    let (lo, hi) = paired::one_sample_t(values, confidence).map_or((f64::NAN, f64::NAN), |t| (t.lo, t.hi));
+    (mean, var.sqrt(), lo, hi)
 }
 
 /// A group's runs of one metric: values and packings.
@@ -248,11 +240,8 @@ pub fn aggregate(outcomes: &[Outcome], analysis: &Analysis) -> Statistics {
     for (c, (h, q)) in members.iter_mut().zip(holm.into_iter().zip(bh)) {
         (c.p_holm, c.q_bh) = (Some(h), Some(q));
         c.size(analysis.level / family_size as f64);
-        let adjusted = match analysis.adjust {
-            Adjustment::Holm => h,
-            Adjustment::Bh => q,
-        };
-        c.judge(Some(adjusted), analysis.level);
+        let adjusted = c.adjusted(analysis.adjust);
+        c.judge(adjusted, analysis.level);
     }
     let left_out: Vec<String> = rows
         .iter()
@@ -276,10 +265,7 @@ pub fn aggregate(outcomes: &[Outcome], analysis: &Analysis) -> Statistics {
             if let Some(m) = member.filter(|m| m.in_family) {
                 (c.in_family, c.p_holm, c.q_bh) = (true, m.p_holm, m.q_bh);
                 c.size(analysis.level / family_size as f64);
-                let adjusted = match analysis.adjust {
-                    Adjustment::Holm => m.p_holm,
-                    Adjustment::Bh => m.q_bh,
-                };
+                let adjusted = c.adjusted(analysis.adjust);
                 c.judge(adjusted, analysis.level);
             }
         }

@@ -180,9 +180,12 @@ fn asymmetry_is_zero_for_a_d4_pattern_and_one_for_a_quadrant() {
     let positions = jittered(&lattice, 3);
     let quadrant: Vec<f64> = positions.iter().map(|p| if p[0] < 0.05 && p[1] < 0.05 { 1.0 } else { 0.0 }).collect();
     let q = metrics::symmetry_indices(&lattice, &positions, &quadrant);
+    println!("jittered quadrant: diagonal index {:?}", q.mirror_diagonal);
     assert_eq!((q.mirror_x, q.mirror_y, q.rotation_180), (1.0, 1.0, 1.0), "{q:?}");
-    // 5 diagonal cells of 25 per layer in the quadrant, each wrong with probability below 1/2.
-    assert!(q.mirror_diagonal.unwrap() < 0.2, "{q:?}");
+    // The quadrant is its own diagonal image in space; only a particle whose image lands nearer a
+    // particle across the splitting lines could break that, and none does (measured 0.0). The bound
+    // leaves room for one such particle per layer's 25 (a share of 1/25 of the sum).
+    assert!(q.mirror_diagonal.unwrap() < 0.04, "{q:?}");
     // Mismatched input is NaN, not a panic.
     assert!(metrics::symmetry_indices(&lattice, &positions[1..], &quadrant).asymmetry_index.is_nan());
 }
@@ -202,17 +205,20 @@ fn the_fourfold_amplitude_is_that_of_the_pattern_and_near_zero_for_an_isotropic_
     };
     // D = 0.5 (1 + 0.3 cos 4θ): the amplitude over the mean is 0.3, times the 5° bins' average of
     // cos 4θ, sin(x)/x at x = 4 × 2.5° = 0.99494. What is left is the sampling of the bins by ~20
-    // particles each at the inner radius: within 0.01 (measured 1e-3 to 4e-3).
+    // particles each at the inner radius: within 0.01 (measured 1.7e-3 on the sites, 4e-4 jittered).
     let fourfold = |_r: f64, t: f64| 0.5 * (1.0 + 0.3 * (4.0 * t).cos());
     let expected = 0.3 * 0.99494;
     for positions in [sites(&lattice), jittered(&lattice, 11)] {
         let s = spectrum(&positions, &fourfold);
+        println!("cos 4θ pattern: 4-fold amplitude {:.5} against {expected:.5}", s.fourfold_amplitude_1);
         assert!((s.fourfold_amplitude_1 - expected).abs() < 0.01, "{}", s.fourfold_amplitude_1);
     }
     // An isotropic crater (damage falling with the radius alone): its angular profile is flat but for
     // how the lattice's particles fall in the bins, so its amplitude is that floor, not the 1 that
     // the 4-fold share of its power was on the regular lattice. Below 0.05 on the sites and on a
-    // jittered packing (measured below).
+    // jittered packing: measured 0.008 and 0.042. The jittered floor is the particles' uneven share of
+    // the steep crater in each bin; it is the floor the null group measures in a campaign (0.045 ±
+    // 0.014 in docs/RESULTS.md), which is why the amplitude is judged against the null.
     let crater = |r: f64, _t: f64| (-(r / 0.06).powi(2)).exp();
     let (on_sites, on_packing) = (spectrum(&sites(&lattice), &crater), spectrum(&jittered(&lattice, 11), &crater));
     println!(
